@@ -1,0 +1,212 @@
+"""Simulation of a launch with CasADi: cvodes, or the paper's fixed-step methods.
+
+Every method integrates the same ``rhs`` Function of :mod:`launchopt.model`.
+The time is scaled, tau = t / h, so the step length h is an input: one built
+integrator serves every step length and every parameter vector, and is cached
+per (model, method, number of steps, tolerances).
+
+Ground contact after lift-off is an event z = 0 with z falling (as
+``solve_ivp``'s ``terminal`` events): it is bracketed on the output grid and
+located by the Illinois method on a variable-length step from the last sample
+above ground. The simulation stops there.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import casadi as ca
+import numpy as np
+
+from .analysis import closed_forms
+from .errors import SolverError
+from .model import Model, ModelOptions, build_model
+from .params import Method, Scenario
+from .trajectory import GroundContact, SimulationStatus, Trajectory
+
+__all__ = ["simulate", "step_function", "grid_function"]
+
+_EVENT_TIME_TOLERANCE = 1e-9  # [s]
+
+
+def _fixed_step(model: Model, method: Method) -> ca.Function:
+    """One explicit step x_{k+1} = Phi(x_k, u, p, h) of Euler, midpoint RK2 or RK4."""
+    x = ca.SX.sym("x", model.n_states)
+    u = ca.SX.sym("u", model.n_controls)
+    p = ca.SX.sym("p", model.n_parameters)
+    h = ca.SX.sym("h")
+
+    def f(state):
+        return model.rhs(state, u, p)
+
+    k1 = f(x)
+    if method is Method.EULER:
+        x_next = x + h * k1
+    elif method is Method.RK2:  # midpoint rule: slope at the half step, applied from the start
+        x_next = x + h * f(x + 0.5 * h * k1)
+    elif method is Method.RK4:
+        k2 = f(x + 0.5 * h * k1)
+        k3 = f(x + 0.5 * h * k2)
+        k4 = f(x + h * k3)
+        x_next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    else:  # pragma: no cover - guarded by the callers
+        raise ValueError(f"not a fixed-step method: {method}")
+    return ca.Function(f"{method.value}_step", [x, u, p, h], [x_next], ["x0", "u", "p", "h"], ["xf"])
+
+
+def _cvodes(model: Model, n_steps: int, rtol: float, atol: float) -> ca.Function:
+    """cvodes over tau in [0, n_steps] of dx/dtau = h f(x, u, p); outputs at tau = 1..n."""
+    x = ca.SX.sym("x", model.n_states)
+    u = ca.SX.sym("u", model.n_controls)
+    p = ca.SX.sym("p", model.n_parameters)
+    h = ca.SX.sym("h")
+    dae = {"x": x, "u": u, "p": ca.vertcat(p, h), "ode": h * model.rhs(x, u, p)}
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 200000}
+    return ca.integrator("cvodes_grid", "cvodes", dae, 0.0, list(range(1, n_steps + 1)), opts)
+
+
+@functools.lru_cache(maxsize=64)
+def grid_function(options: ModelOptions, method: Method, n_steps: int, rtol: float = 1e-9, atol: float = 1e-9) -> ca.Function:
+    """Built Function ``(x0, U, p, h) -> X``: states after each of ``n_steps`` steps of length h.
+
+    ``U`` is n_controls x n_steps (control held over each step), ``X`` is
+    n_states x n_steps. Tolerances apply to cvodes only.
+    """
+    model = build_model(options)
+    x0 = ca.MX.sym("x0", model.n_states)
+    controls = ca.MX.sym("U", model.n_controls, n_steps)
+    p = ca.MX.sym("p", model.n_parameters)
+    h = ca.MX.sym("h")
+    if method is Method.CVODES:
+        states = _cvodes(model, n_steps, rtol, atol)(x0=x0, u=controls, p=ca.vertcat(p, h))["xf"]
+    else:
+        step = _fixed_step(model, method).mapaccum(n_steps)
+        states = step(x0, controls, ca.repmat(p, 1, n_steps), ca.repmat(h, 1, n_steps))
+    return ca.Function(f"{method.value}_grid_{n_steps}", [x0, controls, p, h], [states], ["x0", "U", "p", "h"], ["X"])
+
+
+@functools.lru_cache(maxsize=16)
+def step_function(options: ModelOptions, method: Method, rtol: float = 1e-9, atol: float = 1e-9) -> ca.Function:
+    """Built Function ``(x0, u, p, h) -> xf``: one step of variable length h."""
+    return grid_function(options, method, 1, rtol, atol)
+
+
+def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray, p: np.ndarray, h: float, z_index: int):
+    """Illinois (modified regula falsi) root of z(x_before, tau) = 0 for tau in (0, h].
+
+    Returns the step length to the contact and the state there.
+    """
+
+    def height(tau: float) -> tuple[float, np.ndarray]:
+        state = np.asarray(step(x_before, control, p, tau)).ravel()
+        return float(state[z_index]), state
+
+    a, fa = 0.0, float(x_before[z_index])
+    b, (fb, state_b) = h, height(h)
+    c, state_c = b, state_b
+    side = 0
+    for _ in range(200):
+        if b - a < _EVENT_TIME_TOLERANCE:
+            break
+        c = (a * fb - b * fa) / (fb - fa)
+        fc, state_c = height(c)
+        if fc == 0.0:
+            break
+        if fc * fb > 0.0:
+            b, fb, state_b = c, fc, state_c
+            if side == -1:
+                fa /= 2.0
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb /= 2.0
+            side = 1
+    return c, state_c
+
+
+def simulate(scenario: Scenario, method: Method | str | None = None, step: float | None = None) -> Trajectory:
+    """Simulate a launch.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The launch, e.g. from :func:`launchopt.load_scenario`.
+    method : {"cvodes", "rk4", "rk2", "euler"}, optional
+        Integration method; default ``scenario.simulation.method``.
+    step : float, optional
+        Fixed step of rk4/rk2/euler and output sampling of every method;
+        default ``scenario.simulation.step``. The step is shortened so that
+        the horizon is a whole number of steps. [s]
+
+    Returns
+    -------
+    Trajectory
+        Samples from release to the horizon, or to the first ground contact.
+
+    Raises
+    ------
+    SolverError
+        The integrator failed or produced non-finite values.
+    """
+    settings = scenario.simulation
+    method = settings.method if method is None else Method.parse(method)
+    step = settings.step if step is None else float(step)
+    if not (math.isfinite(step) and 0.0 < step <= settings.duration):
+        raise ValueError(f"step: expected a number in (0, {settings.duration:g}] s, got {step!r}")
+    options = ModelOptions(wind_profile=scenario.wind.profile)
+    model = build_model(options)
+    p = model.parameter_vector(scenario.balloon, scenario.site, scenario.wind)
+    n_steps = max(1, math.ceil(settings.duration / step - 1e-9))
+    h = settings.duration / n_steps
+
+    probe = model.initial_state(scenario.launch, 0.0)
+    wind0 = float(model.outputs(probe, 0.0, p)[model.output_names.index("wind_speed")])
+    x0 = model.initial_state(scenario.launch, wind0)
+    controls = np.zeros((model.n_controls, n_steps))
+    forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch)
+    z_index = model.state_index("z")
+
+    def finish(t, states, control_samples, status, message, contact=None):
+        outputs = np.asarray(model.outputs.map(len(t))(states.T, control_samples.T, p)).T
+        if not (np.all(np.isfinite(states)) and np.all(np.isfinite(outputs))):
+            raise SolverError(f"scenario {scenario.name!r}: {method.value} produced non-finite values", status="non_finite")
+        return Trajectory(
+            t=t, states=states, controls=control_samples, outputs=outputs,
+            state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
+            scenario=scenario, method=method, step=h, status=status, message=message,
+            ground_contact=contact, closed_form=forms,
+        )
+
+    accel_z0 = float(model.rhs(x0, 0.0, p)[model.state_index("vz")])
+    if scenario.launch.height <= 0.0 and scenario.launch.vertical_speed <= 0.0 and accel_z0 <= 0.0:
+        message = (
+            f"no lift-off: net vertical force at release {accel_z0 * forms['inertial_mass']:.0f} N <= 0 "
+            f"(launch condition, Eq. 5, not met)"
+        )
+        return finish(np.zeros(1), x0[None, :], np.zeros((1, model.n_controls)), SimulationStatus.NO_LIFTOFF, message)
+
+    grid = grid_function(options, method, n_steps, settings.rtol, settings.atol)
+    try:
+        states = np.asarray(grid(x0, controls, p, h)).T
+    except RuntimeError as exc:
+        raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {exc}", status="integrator_error") from exc
+    states = np.vstack([x0, states])
+    t = h * np.arange(n_steps + 1)
+    control_samples = np.vstack([controls.T[:1], controls.T])
+
+    z = states[:, z_index]
+    falling_through = np.nonzero((z[1:] <= 0.0) & (z[:-1] > 0.0))[0]
+    if falling_through.size == 0:
+        return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")
+    k = int(falling_through[0])  # contact in (t[k], t[k+1]]
+    stepper = step_function(options, method, settings.rtol, settings.atol)
+    tau, state_c = _locate_contact(stepper, states[k], controls[:, k], p, h, z_index)
+    state_c[z_index] = 0.0  # on the ground, to the event tolerance
+    t = np.append(t[: k + 1], t[k] + tau)
+    states = np.vstack([states[: k + 1], state_c])
+    control_samples = control_samples[: k + 2]
+    contact = GroundContact(time=float(t[-1]), distance=float(state_c[model.state_index("x")]), vertical_speed=float(state_c[model.state_index("vz")]))
+    message = f"ground contact at {contact.time:.2f} s, {contact.distance:.1f} m downwind"
+    return finish(t, states, control_samples, SimulationStatus.GROUND_CONTACT, message, contact)

@@ -1,0 +1,177 @@
+"""The result of a simulation: a frozen :class:`Trajectory` and its summary."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Mapping
+
+import numpy as np
+
+from .params import Method, Scenario
+
+__all__ = ["SimulationStatus", "GroundContact", "Trajectory"]
+
+
+class SimulationStatus(str, Enum):
+    """How a simulation ended. All three are successful integrations."""
+
+    COMPLETED = "completed"  #: reached the end of the horizon in the air
+    GROUND_CONTACT = "ground_contact"  #: stopped at the first touchdown after lift-off
+    NO_LIFTOFF = "no_liftoff"  #: launch condition (Eq. 5) not met: the balloon stays on the ground
+
+
+@dataclass(frozen=True)
+class GroundContact:
+    """First touchdown after lift-off."""
+
+    time: float  #: [s]
+    distance: float  #: downwind distance at contact [m]
+    vertical_speed: float  #: vertical speed at contact (negative: descending) [m/s]
+
+    def as_dict(self) -> dict[str, float]:
+        return {"time_s": self.time, "distance_m": self.distance, "vertical_speed_m_s": self.vertical_speed}
+
+
+def _readonly(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+def _quadratic_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
+    """Vertex of the parabola through samples k-1, k, k+1 (or the sample itself at an end)."""
+    if k == 0 or k == len(t) - 1:
+        return float(t[k]), float(y[k])
+    t0, t1, t2 = t[k - 1 : k + 2]
+    y0, y1, y2 = y[k - 1 : k + 2]
+    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
+    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
+    b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / denom
+    if a >= 0.0:
+        return float(t1), float(y1)
+    tv = -b / (2.0 * a)
+    c = y1 - a * t1**2 - b * t1
+    return float(tv), float(a * tv**2 + b * tv + c)
+
+
+def _first_sign_change(t: np.ndarray, y: np.ndarray) -> float | None:
+    """Time of the first sign change of y after t[0], linearly interpolated."""
+    sign = np.sign(y)
+    for k in range(1, len(y)):
+        if sign[k] != sign[k - 1] and sign[k - 1] != 0.0:
+            return float(t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k]))
+    return None
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated launch, sampled in time, all arrays in SI.
+
+    ``states[k]``, ``controls[k]`` and ``outputs[k]`` belong to time ``t[k]``;
+    the names of their columns are ``state_names``, ``control_names`` and
+    ``output_names`` (see :mod:`launchopt.model`).
+    """
+
+    t: np.ndarray
+    states: np.ndarray
+    controls: np.ndarray
+    outputs: np.ndarray
+    state_names: tuple[str, ...]
+    control_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    scenario: Scenario
+    method: Method
+    step: float
+    status: SimulationStatus
+    message: str
+    ground_contact: GroundContact | None
+    closed_form: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name in ("t", "states", "controls", "outputs"):
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
+
+    # -- access by name -------------------------------------------------
+    def state(self, name: str) -> np.ndarray:
+        """Samples of the state ``name``. [SI]"""
+        return self.states[:, self.state_names.index(name)]
+
+    def output(self, name: str) -> np.ndarray:
+        """Samples of the derived quantity ``name``. [SI]"""
+        return self.outputs[:, self.output_names.index(name)]
+
+    @property
+    def x(self) -> np.ndarray:
+        """Downwind distance. [m]"""
+        return self.state("x")
+
+    @property
+    def u(self) -> np.ndarray:
+        """Slip speed w - v_x. [m/s]"""
+        return self.state("u")
+
+    @property
+    def z(self) -> np.ndarray:
+        """Height above the ground. [m]"""
+        return self.state("z")
+
+    @property
+    def vz(self) -> np.ndarray:
+        """Vertical speed. [m/s]"""
+        return self.state("vz")
+
+    @property
+    def lifted_off(self) -> bool:
+        return self.status is not SimulationStatus.NO_LIFTOFF
+
+    # -- summary ----------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        """The figures of the launch as a JSON-ready dict (SI; keys carry units)."""
+        cf = self.closed_form
+        t, z, x = self.t, self.z, self.x
+        out: dict[str, Any] = {
+            "scenario": self.scenario.name,
+            "method": self.method.value,
+            "status": self.status.value,
+            "message": self.message,
+            "lifted_off": self.lifted_off,
+            "step_s": self.step,
+            "wind_speed_m_s": float(self.output("wind_speed")[0]),
+            "ambient_density_kg_m3": cf["ambient_density"],
+            "pressure_altitude_m": self.scenario.site.pressure_altitude,
+            "density_altitude_m": self.scenario.site.density_altitude,
+            "half_time_s": cf["half_time"],
+            "half_time_distance_m": cf["half_time_distance"],
+            "static_lift_N": cf["static_lift"],
+            "inert_weight_N": cf["inert_weight"],
+            "initial_aero_lift_N": cf["initial_aero_lift"],
+            "launch_condition_met": cf["launch_condition_met"],
+            "min_safe_envelope_temperature_K": cf["min_safe_envelope_temperature"],
+        }
+        accel_x0, accel_z0 = self.output("accel_x")[0], self.output("accel_z")[0]
+        at_rest = self.vz[0] == 0.0 and self.output("ground_speed")[0] == 0.0
+        out["initial_climb_angle_deg"] = (
+            math.degrees(math.atan2(accel_z0, accel_x0)) if at_rest else math.degrees(self.output("climb_angle")[0])
+        )
+        k = int(np.argmax(z))
+        t_peak, z_peak = _quadratic_peak(t, z, k)
+        out["max_height_m"] = z_peak
+        out["time_of_max_height_s"] = t_peak
+        out["distance_at_max_height_m"] = float(np.interp(t_peak, t, x))
+        if len(t) > 1:
+            angles = np.degrees(self.output("climb_angle")[1:])
+            out["max_climb_angle_deg"] = float(max(angles.max(), out["initial_climb_angle_deg"]))
+        else:
+            out["max_climb_angle_deg"] = None
+        out["excess_lift_zero_time_s"] = _first_sign_change(t, self.output("excess_lift"))
+        out["ground_contact"] = None if self.ground_contact is None else self.ground_contact.as_dict()
+        out["final"] = {
+            "time_s": float(t[-1]),
+            "distance_m": float(x[-1]),
+            "height_m": float(z[-1]),
+            "slip_speed_m_s": float(self.u[-1]),
+            "vertical_speed_m_s": float(self.vz[-1]),
+        }
+        return out
