@@ -149,6 +149,7 @@ class Trajectory:
             "initial_aero_lift_N": cf["initial_aero_lift"],
             "launch_condition_met": cf["launch_condition_met"],
             "min_safe_envelope_temperature_K": cf["min_safe_envelope_temperature"],
+            "envelope_temperature_K": float(self.state("Tg")[0]),
         }
         accel_x0, accel_z0 = self.output("accel_x")[0], self.output("accel_z")[0]
         at_rest = self.vz[0] == 0.0 and self.output("ground_speed")[0] == 0.0

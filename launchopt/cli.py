@@ -1,0 +1,156 @@
+"""Command line: ``launchopt simulate FILE --out DIR``.
+
+Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
+optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
+arguments, existing output directory); 3 solver or internal failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from . import __version__
+from .constants import FOOT, KNOT, ZERO_CELSIUS
+from .errors import LaunchoptError, ScenarioError, SolverError
+from .params import Method
+
+EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
+
+_EPILOG = """\
+exit codes:
+  0  done, results written
+  1  done, but the result is not a success (optimisation tasks: infeasible or unverified)
+  2  bad input: scenario file, arguments, or an existing non-empty --out without --force
+  3  solver or internal failure
+
+Scenario files are YAML; a plain number is SI (temperatures in K), a string
+carries its unit ("11 kn", "950 hPa", "108 degC"). See README.md.
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="launchopt",
+        description="Hot-air balloon launch in surface wind: simulate the liftoff (Daidzic's model) "
+        "and report the safety figures.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"launchopt {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sim = commands.add_parser(
+        "simulate",
+        help="simulate one launch and write summary.json, trajectory.csv and figures",
+        description="Simulate the launch described by a scenario file. Writes DIR/summary.json (SI), "
+        "DIR/trajectory.csv (one row per sample), DIR/fig2_speeds.png, DIR/fig3_trajectory.png and "
+        "DIR/fig4_forces.png, and prints a short summary in the units a pilot uses.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sim.add_argument("file", metavar="FILE", help="scenario YAML file")
+    sim.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
+    sim.add_argument("--method", choices=[m.value for m in Method], help="integration method (default: the scenario's, else cvodes)")
+    sim.add_argument("--step", type=float, metavar="S", help="fixed step and output sampling in seconds (default: the scenario's, else 0.1)")
+    sim.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
+    sim.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    sim.add_argument("--quiet", action="store_true", help="print nothing on success")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``launchopt`` command; returns the exit code."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        return _simulate(args)
+    except ScenarioError as exc:
+        print(f"launchopt: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SolverError as exc:
+        print(f"launchopt: solver failure: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    except (LaunchoptError, ValueError) as exc:
+        print(f"launchopt: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"launchopt: error: cannot write output: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from .output import output_directory, write_summary, write_trajectory_csv
+    from .scenario import load_scenario
+    from .simulate import simulate
+
+    scenario = load_scenario(args.file)
+    if args.step is not None and not (0.0 < args.step <= scenario.simulation.duration):
+        raise ScenarioError(f"expected a step in (0, {scenario.simulation.duration:g}] s, got {args.step:g}", None, "--step")
+    trajectory = simulate(scenario, method=args.method, step=args.step)
+    summary = trajectory.summary()
+    with output_directory(args.out, force=args.force) as staging:
+        write_summary(summary, staging / "summary.json")
+        write_trajectory_csv(trajectory, staging / "trajectory.csv")
+        if not args.no_plots:
+            from .plots import write_figures
+
+            write_figures(trajectory, staging)
+        written = sorted(p.name for p in staging.iterdir())
+    if not args.quiet:
+        print(format_summary(summary))
+        print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
+    return EXIT_OK
+
+
+def _c(kelvin: float) -> str:
+    return f"{kelvin - ZERO_CELSIUS:.2f} degC"
+
+
+def format_summary(s: dict) -> str:
+    """A short human summary (SI with the pilot's units beside: kn, ft, degC, ft/min)."""
+    wind = s["wind_speed_m_s"]
+    lines = [
+        f"{s['scenario']}  [{s['method']}, step {s['step_s']:g} s]",
+        f"  site: pressure altitude {s['pressure_altitude_m']:.0f} m ({s['pressure_altitude_m'] / FOOT:.0f} ft), "
+        f"density altitude {s['density_altitude_m']:.0f} m ({s['density_altitude_m'] / FOOT:.0f} ft)",
+        f"  wind {wind:.2f} m/s ({wind / KNOT:.1f} kn); half-time {s['half_time_s']:.2f} s over {s['half_time_distance_m']:.1f} m",
+        f"  lift: static {s['static_lift_N']:.0f} N, inert weight {s['inert_weight_N']:.0f} N, "
+        f"initial aerodynamic {s['initial_aero_lift_N']:.0f} N",
+        f"  envelope {_c(s['envelope_temperature_K'])}; minimum safe (Eq. 11) {_c(s['min_safe_envelope_temperature_K'])}"
+        + ("" if s["envelope_temperature_K"] > s["min_safe_envelope_temperature_K"] else ": static lift alone cannot carry the inert weight"),
+        f"  launch condition (Eq. 5): {'met' if s['launch_condition_met'] else 'NOT met'}",
+    ]
+    if not s["lifted_off"]:
+        lines.append(f"  {s['message']}")
+        return "\n".join(lines)
+    lines.append(
+        f"  max height {s['max_height_m']:.1f} m ({s['max_height_m'] / FOOT:.0f} ft) at {s['time_of_max_height_s']:.1f} s, "
+        f"{s['distance_at_max_height_m']:.0f} m ({s['distance_at_max_height_m'] / FOOT:.0f} ft) downwind; "
+        f"max climb angle {s['max_climb_angle_deg']:.1f} deg"
+    )
+    zero = s["excess_lift_zero_time_s"]
+    lines.append(f"  total excess lift changes sign at {zero:.1f} s" if zero is not None else "  total excess lift keeps its sign")
+    contact = s["ground_contact"]
+    if contact is None:
+        lines.append("  ground contact: none within the horizon")
+    else:
+        vz = contact["vertical_speed_m_s"]
+        lines.append(
+            f"  GROUND CONTACT at {contact['time_s']:.1f} s, {contact['distance_m']:.0f} m ({contact['distance_m'] / FOOT:.0f} ft) "
+            f"downwind, {vz:.2f} m/s ({vz / FOOT * 60:.0f} ft/min)"
+        )
+    f = s["final"]
+    lines.append(
+        f"  at {f['time_s']:.1f} s: {f['distance_m']:.0f} m downwind, {f['height_m']:.1f} m ({f['height_m'] / FOOT:.0f} ft) high, "
+        f"slip {f['slip_speed_m_s']:.2f} m/s ({f['slip_speed_m_s'] / KNOT:.1f} kn)"
+    )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

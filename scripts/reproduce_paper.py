@@ -1,0 +1,92 @@
+"""Reproduce the seed paper's case U (Figs. 2-4) and print our numbers beside the paper's.
+
+    python scripts/reproduce_paper.py [--out out/paper]
+
+Writes OUT/case_u/fig2_speeds.png, fig3_trajectory.png, fig4_forces.png with
+the paper's RK2 (0.1 s) curve, and the Euler and no-drag (Eqs. 9-10) curves
+overlaid as in the paper, plus OUT/case_u/comparison.json. cvodes at tight
+tolerance is the accuracy reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import launchopt
+from launchopt.constants import ZERO_CELSIUS
+from launchopt.output import write_summary
+from launchopt.plots import write_figures
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# (summary key, paper's printed value, unit, how to show ours)
+CASE_U_ROWS = (
+    ("half_time_s", 7.47, "s"),
+    ("half_time_distance_m", 13.0, "m"),
+    ("static_lift_N", 7668.0, "N"),
+    ("inert_weight_N", 7845.0, "N"),
+    ("initial_aero_lift_N", 1150.0, "N"),
+    ("min_safe_envelope_temperature_degC", 110.66, "degC"),
+    ("slip_speed_60s_m_s", 0.63, "m/s"),
+    ("aero_lift_below_200N_time_s", 10.0, "s"),
+    ("excess_lift_zero_time_s", 12.0, "s"),
+    ("max_height_m", 15.3, "m"),
+    ("time_of_max_height_s", 37.0, "s"),
+    ("distance_at_max_height_m", 133.0, "m"),
+    ("initial_climb_angle_deg", 17.0, "deg"),
+)
+
+
+def case_u_figures(trajectory: launchopt.Trajectory) -> dict[str, float]:
+    """The REFERENCE.md case-U figures from one trajectory."""
+    s = trajectory.summary()
+    t, lift = trajectory.t, trajectory.output("aero_lift")
+    k = int(np.argmax(lift < 200.0))
+    below_200 = t[k - 1] + (t[k] - t[k - 1]) * (lift[k - 1] - 200.0) / (lift[k - 1] - lift[k])
+    return {
+        **{key: s[key] for key, _, _ in CASE_U_ROWS if key in s},
+        "min_safe_envelope_temperature_degC": s["min_safe_envelope_temperature_K"] - ZERO_CELSIUS,
+        "slip_speed_60s_m_s": float(np.interp(60.0, t, trajectory.u)),
+        "aero_lift_below_200N_time_s": float(below_200),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
+    args = parser.parse_args(argv)
+    out = Path(args.out) / "case_u"
+    out.mkdir(parents=True, exist_ok=True)
+
+    scenario = launchopt.load_scenario(ROOT / "problems" / "daidzic_case_u.yaml")
+    reference = launchopt.simulate(scenario, method="cvodes", step=0.1)
+    rk2 = launchopt.simulate(scenario, method="rk2", step=0.1)
+    rk2_coarse = launchopt.simulate(scenario, method="rk2", step=0.2)
+    rk4 = launchopt.simulate(scenario, method="rk4", step=0.1)
+    euler = launchopt.simulate(scenario, method="euler", step=0.1)
+    paths = write_figures(rk2, out, comparisons=(euler,), no_drag=True)
+
+    ours = case_u_figures(reference)
+    print(f"{'figure':40s} {'paper':>10s} {'launchopt':>12s}")
+    for key, paper, unit in CASE_U_ROWS:
+        print(f"{key:40s} {paper:10.2f} {ours[key]:12.3f}  {unit}")
+    z_ref = np.interp(rk2_coarse.t, reference.t, reference.z)
+    differences = {
+        "rk2_0.1_max_abs_z_error_m": float(np.max(np.abs(rk2.z - reference.z))),
+        "rk2_0.2_max_abs_z_error_m": float(np.max(np.abs(rk2_coarse.z - z_ref))),
+        "rk4_0.1_max_abs_z_error_m": float(np.max(np.abs(rk4.z - reference.z))),
+        "euler_0.1_max_abs_z_error_m": float(np.max(np.abs(euler.z - reference.z))),
+    }
+    for key, value in differences.items():
+        print(f"{key:40s} {'':10s} {value:12.2e}  m (against cvodes)")
+    write_summary({"case_u": ours, "paper": {k: v for k, v, _ in CASE_U_ROWS}, "methods": differences}, out / "comparison.json")
+    print("wrote " + ", ".join(str(p) for p in paths + [out / "comparison.json"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

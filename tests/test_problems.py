@@ -1,0 +1,27 @@
+"""Every example in problems/ loads and runs (short horizon), so examples never go stale."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import pytest
+
+import launchopt
+
+PROBLEMS = sorted((Path(__file__).resolve().parents[1] / "problems").glob("*.yaml"))
+
+
+def test_there_are_examples():
+    assert PROBLEMS, "problems/ holds no scenario"
+
+
+@pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])
+def test_example_runs(path):
+    scenario = launchopt.load_scenario(path)
+    short = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=5.0))
+    trajectory = launchopt.simulate(short)
+    summary = trajectory.summary()
+    assert summary["scenario"] == scenario.name
+    assert all(math.isfinite(v) for v in trajectory.states.ravel())
