@@ -115,10 +115,10 @@ def min_safe_envelope_temperature(pressure, ambient_temperature, volume, inert_m
     T_g > p_a T_a V_B / (p_a V_B - m_B R T_a). Infinite when the envelope
     cannot lift its inert mass at any temperature (p_a V_B <= m_B R T_a).
     """
-    denominator = pressure * volume - inert_mass * gas_constant * ambient_temperature
-    if np.ndim(denominator) == 0 and denominator <= 0.0:
-        return math.inf
-    return pressure * ambient_temperature * volume / denominator
+    denominator = np.asarray(pressure * volume - inert_mass * gas_constant * ambient_temperature, dtype=float)
+    can_lift = denominator > 0.0
+    value = np.where(can_lift, pressure * ambient_temperature * volume / np.where(can_lift, denominator, 1.0), np.inf)
+    return float(value) if value.ndim == 0 else value
 
 
 def lift_sensitivities(ambient_temperature, gas_temperature) -> dict[str, float]:

@@ -294,7 +294,8 @@ def test_min_safe_temperature_is_eq11_density_form():
     assert analysis.min_safe_envelope_temperature(p, t_a, volume, mass, R_PAPER) == pytest.approx(expected, rel=1e-12)
 
 
-@pytest.mark.parametrize("inert_mass", [4000.0, 95000.0 * 3000.0 / (R_PAPER * 293.15)], ids=["too_heavy", "at_limit"])
+# "just_above_limit": 1e-9 above p V / (R T_a), so the test does not hang on an exact 0.0 in floating point.
+@pytest.mark.parametrize("inert_mass", [4000.0, 95000.0 * 3000.0 / (R_PAPER * 293.15) * (1 + 1e-9)], ids=["too_heavy", "just_above_limit"])
 def test_min_safe_temperature_is_inf_when_envelope_cannot_lift_mass(inert_mass):
     # p V <= m R T_a: even an infinitely hot (empty) envelope lifts at most rho_a V g.
     assert analysis.min_safe_envelope_temperature(95000.0, 293.15, 3000.0, inert_mass, R_PAPER) == math.inf
