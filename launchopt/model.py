@@ -30,9 +30,9 @@ import numpy as np
 
 from . import wind as wind_profiles
 from .atmosphere import air_density
-from .params import Balloon, Launch, Site, Wind, WindProfile
+from .params import Balloon, Launch, Scenario, Site, Wind, WindProfile
 
-__all__ = ["ModelOptions", "Model", "build_model", "STATE_NAMES", "CONTROL_NAMES", "OUTPUT_NAMES"]
+__all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES", "CONTROL_NAMES", "OUTPUT_NAMES"]
 
 STATE_NAMES = ("x", "u", "z", "vz", "Tg", "fuel_mass")
 CONTROL_NAMES = ("burner_fraction",)
@@ -135,6 +135,22 @@ class Model:
         }
         return np.array([values[name] for name in self.parameter_names], dtype=float)
 
+    def parameters(self, scenario: Scenario) -> np.ndarray:
+        """The numeric parameter vector ``p`` of a scenario, in SI (stable entry point)."""
+        return self.parameter_vector(scenario.balloon, scenario.site, scenario.wind)
+
+    def wind_speed(self, height: float, p: np.ndarray) -> float:
+        """Wind speed w(z) at ``height`` for parameter vector ``p``. [m/s]"""
+        probe = np.zeros(self.n_states)
+        probe[self.state_index("z")] = height
+        probe[self.state_index("Tg")] = 373.15  # any positive temperature; w does not depend on it
+        return float(self.outputs(probe, 0.0, p)[self.output_names.index("wind_speed")])
+
+    def scenario_initial_state(self, scenario: Scenario) -> np.ndarray:
+        """State vector at release of a scenario (wind taken at the release height)."""
+        p = self.parameters(scenario)
+        return self.initial_state(scenario.launch, self.wind_speed(scenario.launch.height, p))
+
     def initial_state(self, launch: Launch, wind_speed_at_release: float) -> np.ndarray:
         """State vector at release; slip speed u0 = w(z0) - v_x0. [SI]"""
         values = {
@@ -153,6 +169,11 @@ def _signed_square(v, eps: float):
     if eps > 0.0:
         return v * ca.sqrt(v * v + eps * eps)
     return v * ca.fabs(v)
+
+
+def model_options(scenario: Scenario, smooth_abs: float = 0.0) -> ModelOptions:
+    """The structural options a scenario needs (wind profile, thermal model, ...)."""
+    return ModelOptions(wind_profile=scenario.wind.profile, smooth_abs=smooth_abs)
 
 
 @functools.lru_cache(maxsize=None)

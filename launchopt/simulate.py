@@ -21,7 +21,7 @@ import numpy as np
 
 from .analysis import closed_forms
 from .errors import SolverError
-from .model import Model, ModelOptions, build_model
+from .model import Model, ModelOptions, build_model, model_options
 from .params import Method, Scenario
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
@@ -104,6 +104,15 @@ def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray
 
     a, fa = 0.0, float(x_before[z_index])
     b, (fb, state_b) = h, height(h)
+    if fa <= 0.0:  # released on the ground and back down within the first step: find a point aloft
+        for halvings in range(1, 60):
+            tau = h * 0.5**halvings
+            f_tau, _ = height(tau)
+            if f_tau > 0.0:
+                a, fa = tau, f_tau
+                break
+        else:
+            return b, state_b
     c, state_c = b, state_b
     side = 0
     for _ in range(200):
@@ -155,15 +164,12 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     step = settings.step if step is None else float(step)
     if not (math.isfinite(step) and 0.0 < step <= settings.duration):
         raise ValueError(f"step: expected a number in (0, {settings.duration:g}] s, got {step!r}")
-    options = ModelOptions(wind_profile=scenario.wind.profile)
+    options = model_options(scenario)
     model = build_model(options)
-    p = model.parameter_vector(scenario.balloon, scenario.site, scenario.wind)
+    p = model.parameters(scenario)
     n_steps = max(1, math.ceil(settings.duration / step - 1e-9))
     h = settings.duration / n_steps
-
-    probe = model.initial_state(scenario.launch, 0.0)
-    wind0 = float(model.outputs(probe, 0.0, p)[model.output_names.index("wind_speed")])
-    x0 = model.initial_state(scenario.launch, wind0)
+    x0 = model.scenario_initial_state(scenario)
     controls = np.zeros((model.n_controls, n_steps))
     forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch)
     z_index = model.state_index("z")
@@ -197,7 +203,11 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     control_samples = np.vstack([controls.T[:1], controls.T])
 
     z = states[:, z_index]
-    falling_through = np.nonzero((z[1:] <= 0.0) & (z[:-1] > 0.0))[0]
+    falling_through = (z[1:] <= 0.0) & (z[:-1] > 0.0)
+    # Lifted off from the ground (checked above) but below it after the first step: a hop
+    # shorter than one step. (Euler's first step from rest stays at exactly z = 0: not a contact.)
+    falling_through[0] |= z[0] <= 0.0 and z[1] < 0.0
+    falling_through = np.nonzero(falling_through)[0]
     if falling_through.size == 0:
         return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")
     k = int(falling_through[0])  # contact in (t[k], t[k+1]]

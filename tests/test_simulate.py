@@ -403,7 +403,23 @@ def test_liftoff_just_above_launch_threshold(case_u):
     run = launchopt.simulate(scenario)
     assert run.summary()["launch_condition_met"] is True
     assert run.lifted_off and run.status is not SimulationStatus.NO_LIFTOFF
-    assert run.z.max() > 0.0
+
+
+def test_short_hop_after_ground_release_ends_at_ground_contact(case_u):
+    # 0.1 K above the Eq. (5) threshold the balloon hops (reference: peak 2.4e-7 m) and,
+    # its lift being mostly aerodynamic and decaying, touches down again at 0.0725 s,
+    # inside the first 0.1-s output step. The simulation must stop there (terminal event,
+    # as in the reference) and never report the balloon below the ground.
+    t_g = launch_threshold_temperature(case_u) + 0.1
+    scenario = with_launch(case_u, height=0.0, vertical_speed=0.0, envelope_temperature=t_g)
+    expected = reference(scenario)
+    assert expected.lifted_off and expected.contact is not None
+    run = launchopt.simulate(scenario, method="cvodes", step=0.1)
+    assert run.z.min() >= 0.0, f"balloon {-run.z.min():.1f} m below the ground at {run.t[np.argmin(run.z)]:.1f} s"
+    assert run.status is SimulationStatus.GROUND_CONTACT
+    # 1e-3 s: the hop is only 0.24 um high, so cvodes' atol of 1e-9 m is 0.4 % of it and
+    # the contact time is far less well conditioned than in the 10-m drop above
+    assert run.ground_contact.time == pytest.approx(expected.contact[0], abs=1e-3)
 
 
 # -- summary contract ----------------------------------------------------------------------------
