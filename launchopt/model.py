@@ -11,9 +11,9 @@ One :class:`Model` holds two named Functions over the same symbols:
 States (``x``): downwind distance ``x`` [m], slip speed ``u = w(z) - v_x``
 [m/s], height ``z`` [m], vertical speed ``vz`` [m/s], mean envelope (hot-air)
 temperature ``Tg`` [K] and burnt propane ``fuel_mass`` [kg]. Controls (``u``):
-``burner_fraction`` q in [0, 1]. With the ``frozen`` thermal model of the
-paper, Tg and fuel_mass are constant and q has no effect; the states are there
-so the thermal model slots in without changing this interface.
+``burner_fraction`` q in [0, 1] of the installed burner power. With the
+``frozen`` thermal model of the paper Tg is constant (q still burns fuel);
+with ``open_envelope`` it follows the heat balance.
 
 Parameters (``p``) are everything a study varies: geometry, masses,
 coefficients, ambient air and the wind profile's parameters, so one built
@@ -30,7 +30,7 @@ import numpy as np
 
 from . import wind as wind_profiles
 from .atmosphere import air_density
-from .params import Balloon, Launch, Scenario, Site, Wind, WindProfile
+from .params import Balloon, Burners, Distortion, Ground, Launch, Scenario, Site, Thermal, ThermalModel, Wind, WindProfile
 
 __all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES", "CONTROL_NAMES", "OUTPUT_NAMES"]
 
@@ -48,7 +48,23 @@ BASE_PARAMETER_NAMES = (
     "ambient_temperature",
     "gravity",
     "gas_constant",
+    "heat_loss_coefficient",
+    "envelope_area",
+    "emissivity",
+    "specific_heat",
+    "burner_power",
+    "burner_efficiency",
+    "fuel_heating_value",
+    "volume_loss_per_slip",
+    "lateral_drag_per_slip",
+    "vertical_drag_per_slip",
+    "lift_per_slip",
+    "heat_loss_per_slip",
+    "ground_frequency",
+    "ground_damping_ratio",
+    "ground_friction",
 )
+STEFAN_BOLTZMANN = 5.670374419e-8  # CODATA 2018, exact in the 2019 SI [W/(m^2 K^4)]
 OUTPUT_NAMES = (
     "wind_speed",  # w(z) [m/s]
     "ground_speed",  # v_x = w - u [m/s]
@@ -64,6 +80,10 @@ OUTPUT_NAMES = (
     "drag_lateral",  # force on the balloon along +x, 1/2 rho_a C_Dx A u|u| [N]
     "drag_vertical",  # force on the balloon along +z, -1/2 rho_a C_Dz A |vz|vz [N]
     "climb_angle",  # atan2(v_z, v_x) [rad]
+    "volume",  # envelope volume after distortion [m^3]
+    "heat_input",  # burner heat into the air, q P efficiency [W]
+    "heat_loss",  # convective + radiative loss [W]
+    "ground_force",  # push of the ground on the basket (ground model) [N]
 )
 
 
@@ -75,6 +95,12 @@ class ModelOptions:
     ----------
     wind_profile : WindProfile
         Shape of w(z); its parameters enter ``p``.
+    thermal : ThermalModel
+        ``frozen`` (dTg/dt = 0) or ``open_envelope`` (heat balance).
+    ground : bool
+        Include the penalty ground model (:class:`~launchopt.params.Ground`)
+        below z = 0. Simulations that continue after a touchdown use it; the
+        NLPs, which constrain z >= 0, do not.
     smooth_abs : float
         0 for the exact ``|v| v`` of the paper (simulation). A positive value
         eps replaces ``|v| v`` by ``v sqrt(v^2 + eps^2)``, which is smooth for
@@ -82,6 +108,8 @@ class ModelOptions:
     """
 
     wind_profile: WindProfile = WindProfile.UNIFORM
+    thermal: ThermalModel = ThermalModel.FROZEN
+    ground: bool = False
     smooth_abs: float = 0.0
 
 
@@ -115,7 +143,16 @@ class Model:
     def parameter_index(self, name: str) -> int:
         return self.parameter_names.index(name)
 
-    def parameter_vector(self, balloon: Balloon, site: Site, wind: Wind) -> np.ndarray:
+    def parameter_vector(
+        self,
+        balloon: Balloon,
+        site: Site,
+        wind: Wind,
+        thermal: Thermal = Thermal(),
+        burners: Burners = Burners(),
+        distortion: Distortion = Distortion(),
+        ground: Ground = Ground(),
+    ) -> np.ndarray:
         """The numeric parameter vector ``p`` for these parameters, in SI."""
         if wind.profile is not self.options.wind_profile:
             raise ValueError(f"model built for wind profile {self.options.wind_profile.value}, got {wind.profile.value}")
@@ -131,13 +168,30 @@ class Model:
             "ambient_temperature": site.temperature,
             "gravity": site.gravity,
             "gas_constant": site.gas_constant,
+            "heat_loss_coefficient": thermal.heat_loss_coefficient,
+            "envelope_area": thermal.area(balloon.envelope_volume),
+            "emissivity": thermal.emissivity,
+            "specific_heat": thermal.specific_heat,
+            "burner_power": burners.installed_power,
+            "burner_efficiency": burners.efficiency,
+            "fuel_heating_value": burners.fuel_heating_value,
+            "volume_loss_per_slip": distortion.volume_loss_per_slip,
+            "lateral_drag_per_slip": distortion.lateral_drag_per_slip,
+            "vertical_drag_per_slip": distortion.vertical_drag_per_slip,
+            "lift_per_slip": distortion.lift_per_slip,
+            "heat_loss_per_slip": distortion.heat_loss_per_slip,
+            "ground_frequency": ground.natural_frequency,
+            "ground_damping_ratio": ground.damping_ratio,
+            "ground_friction": ground.friction_coefficient,
             **wind_profiles.parameter_values(wind),
         }
         return np.array([values[name] for name in self.parameter_names], dtype=float)
 
     def parameters(self, scenario: Scenario) -> np.ndarray:
         """The numeric parameter vector ``p`` of a scenario, in SI (stable entry point)."""
-        return self.parameter_vector(scenario.balloon, scenario.site, scenario.wind)
+        return self.parameter_vector(
+            scenario.balloon, scenario.site, scenario.wind, scenario.thermal, scenario.burners, scenario.distortion, scenario.ground
+        )
 
     def wind_speed(self, height: float, p: np.ndarray) -> float:
         """Wind speed w(z) at ``height`` for parameter vector ``p``. [m/s]"""
@@ -171,9 +225,9 @@ def _signed_square(v, eps: float):
     return v * ca.fabs(v)
 
 
-def model_options(scenario: Scenario, smooth_abs: float = 0.0) -> ModelOptions:
-    """The structural options a scenario needs (wind profile, thermal model, ...)."""
-    return ModelOptions(wind_profile=scenario.wind.profile, smooth_abs=smooth_abs)
+def model_options(scenario: Scenario, smooth_abs: float = 0.0, ground: bool = False) -> ModelOptions:
+    """The structural options a scenario needs (wind profile, thermal model, ground model)."""
+    return ModelOptions(wind_profile=scenario.wind.profile, thermal=scenario.thermal.model, ground=ground, smooth_abs=smooth_abs)
 
 
 @functools.lru_cache(maxsize=None)
@@ -189,6 +243,16 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
       dw/dz = 0 and u > 0 this is the paper's du/dt + K_x u^2 = 0);
     - dz/dt = v_z; dv_z/dt = g (V_B (rho_a - rho_g) - m_B) / M_i + N u^2 - K_z |v_z| v_z (Eq. 3);
     - K_x = rho_a C_Dx A / (2 M_i), K_z = rho_a C_Dz A / (2 M_i), N = rho_a C_L A / (2 M_i) (Eq. 4).
+
+    Distortion (paper section 2, "linear in slip speed"; coefficients zero by
+    default): V_B, C_Dx, C_Dz, C_L and the heat-loss coefficient are each
+    linear in |u| (:class:`~launchopt.params.Distortion`); A_ref is kept.
+
+    Open-envelope heat balance (constant pressure, hot air leaving or entering
+    through the mouth): dT_g/dt = (eta q P - U S (T_g - T_a) - eps sigma S (T_g^4 - T_a^4)) / (m_g c_p).
+    Volume changes from distortion are taken not to change T_g (air squeezed
+    out leaves at T_g; cold-air ingestion on re-inflation is neglected).
+    Fuel: d m_fuel / dt = q P / H (P: installed rated power, H: heating value).
     """
     profile = options.wind_profile
     parameter_names = BASE_PARAMETER_NAMES + wind_profiles.parameter_names(profile)
@@ -197,42 +261,62 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
     p = ca.SX.sym("p", len(parameter_names))
     s = dict(zip(STATE_NAMES, ca.vertsplit(x)))
     par = dict(zip(parameter_names, ca.vertsplit(p)))
+    eps = options.smooth_abs
+    slip, vz, tg = s["u"], s["vz"], s["Tg"]
+    abs_slip = ca.sqrt(slip * slip + eps * eps) if eps > 0.0 else ca.fabs(slip)
 
-    volume = par["envelope_volume"]
+    volume = par["envelope_volume"] * (1.0 - par["volume_loss_per_slip"] * abs_slip)
+    lift_coefficient = par["lift_coefficient"] + par["lift_per_slip"] * abs_slip
+    drag_lateral_coefficient = par["drag_coefficient_lateral"] + par["lateral_drag_per_slip"] * abs_slip
+    drag_vertical_coefficient = par["drag_coefficient_vertical"] + par["vertical_drag_per_slip"] * abs_slip
     area = np.pi * par["envelope_diameter"] ** 2 / 4.0
     rho_a = air_density(par["ambient_pressure"], par["ambient_temperature"], par["gas_constant"])
-    rho_g = air_density(par["ambient_pressure"], s["Tg"], par["gas_constant"])
+    rho_g = air_density(par["ambient_pressure"], tg, par["gas_constant"])
     gas_mass = rho_g * volume
     inertial_mass = gas_mass + par["virtual_mass_coefficient"] * rho_a * volume + par["inert_mass"]
 
     w = wind_profiles.speed_expression(profile, s["z"], par)
     dw_dz = ca.jacobian(w, s["z"])
-    slip, vz = s["u"], s["vz"]
-    eps = options.smooth_abs
+    ground_speed = w - slip
     dynamic_pressure_area = 0.5 * rho_a * area
-
     static_lift = par["gravity"] * volume * (rho_a - rho_g)
     inert_weight = par["inert_mass"] * par["gravity"]
-    aero_lift = dynamic_pressure_area * par["lift_coefficient"] * slip * slip
-    drag_lateral = dynamic_pressure_area * par["drag_coefficient_lateral"] * _signed_square(slip, eps)
-    drag_vertical = -dynamic_pressure_area * par["drag_coefficient_vertical"] * _signed_square(vz, eps)
+    aero_lift = dynamic_pressure_area * lift_coefficient * slip * slip
+    drag_lateral = dynamic_pressure_area * drag_lateral_coefficient * _signed_square(slip, eps)
+    drag_vertical = -dynamic_pressure_area * drag_vertical_coefficient * _signed_square(vz, eps)
 
-    accel_x_drag = drag_lateral / inertial_mass  # d v_x / dt from drag alone
-    accel_z = (static_lift - inert_weight + aero_lift + drag_vertical) / inertial_mass
-    du_dt = dw_dz * vz - accel_x_drag
+    if options.ground:
+        omega = 2.0 * np.pi * par["ground_frequency"]
+        push = ca.fmax(0.0, -omega**2 * s["z"] - 2.0 * par["ground_damping_ratio"] * omega * vz)
+        ground_accel = ca.if_else(s["z"] < 0.0, push, 0.0)
+        friction_accel = par["ground_friction"] * ground_accel * ca.tanh(ground_speed / 0.05)
+    else:
+        ground_accel = 0.0 * s["z"]
+        friction_accel = 0.0 * s["z"]
+
+    accel_x = drag_lateral / inertial_mass - friction_accel
+    accel_z = (static_lift - inert_weight + aero_lift + drag_vertical) / inertial_mass + ground_accel
+    q = u[0]
+    heat_input = par["burner_efficiency"] * q * par["burner_power"]
+    heat_transfer = par["heat_loss_coefficient"] + par["heat_loss_per_slip"] * abs_slip
+    ta = par["ambient_temperature"]
+    heat_loss = par["envelope_area"] * (heat_transfer * (tg - ta) + par["emissivity"] * STEFAN_BOLTZMANN * (tg**4 - ta**4))
+    if options.thermal is ThermalModel.OPEN_ENVELOPE:
+        dtg_dt = (heat_input - heat_loss) / (gas_mass * par["specific_heat"])
+    else:
+        dtg_dt = 0.0 * tg
     xdot = ca.vertcat(
-        w - slip,  # dx/dt
-        du_dt,  # du/dt
+        ground_speed,  # dx/dt
+        dw_dz * vz - accel_x,  # du/dt
         vz,  # dz/dt
         accel_z,  # dvz/dt
-        0.0 * s["Tg"],  # dTg/dt: frozen envelope temperature (paper's assumption)
-        0.0 * s["fuel_mass"],  # no burner in the frozen model
+        dtg_dt,  # dTg/dt
+        q * par["burner_power"] / par["fuel_heating_value"],  # d fuel / dt
     )
-    ground_speed = w - slip
     outputs = ca.vertcat(
         w,
         ground_speed,
-        accel_x_drag,
+        accel_x,
         accel_z,
         rho_a,
         gas_mass,
@@ -244,6 +328,10 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
         drag_lateral,
         drag_vertical,
         ca.atan2(vz, ground_speed),
+        volume,
+        heat_input,
+        heat_loss,
+        ground_accel * inertial_mass,
     )
     rhs = ca.Function("rhs", [x, u, p], [xdot], ["x", "u", "p"], ["xdot"])
     out = ca.Function("outputs", [x, u, p], [outputs], ["x", "u", "p"], ["y"])

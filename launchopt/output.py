@@ -42,7 +42,8 @@ _OUTPUT_COLUMNS = (
     ("climb_angle", "climb_angle_deg", 180.0 / math.pi),
 )
 _STATE_COLUMNS = (("x", "x_m"), ("u", "u_m_s"), ("z", "z_m"), ("vz", "vz_m_s"))
-TRAJECTORY_COLUMNS = ("t_s",) + tuple(c for _, c in _STATE_COLUMNS) + tuple(c for _, c, _ in _OUTPUT_COLUMNS)
+_THERMAL_COLUMNS = ("Tg_K", "burner_fraction", "fuel_kg")
+TRAJECTORY_COLUMNS = ("t_s",) + tuple(c for _, c in _STATE_COLUMNS) + tuple(c for _, c, _ in _OUTPUT_COLUMNS) + _THERMAL_COLUMNS
 
 
 def _umasked(mode: int) -> int:
@@ -100,6 +101,7 @@ def write_trajectory_csv(trajectory: Trajectory, path: str | Path) -> Path:
     """Write the samples of a trajectory as CSV with the columns :data:`TRAJECTORY_COLUMNS`."""
     columns = [trajectory.t] + [trajectory.state(name) for name, _ in _STATE_COLUMNS]
     columns += [scale * trajectory.output(name) for name, _, scale in _OUTPUT_COLUMNS]
+    columns += [trajectory.Tg, trajectory.burner_fraction, trajectory.fuel_mass]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(TRAJECTORY_COLUMNS)

@@ -25,10 +25,17 @@ __all__ = [
     "Method",
     "SimulationSettings",
     "Scenario",
+    "ThermalModel",
+    "Thermal",
+    "Burn",
+    "Burners",
+    "Distortion",
+    "AfterContact",
+    "Ground",
 ]
 
 
-def _check(name: str, value: float, low: float, high: float, unit: str, *, low_open: bool = False) -> None:
+def _check(name: str, value: float, low: float, high: float, unit: str = "", *, low_open: bool = False) -> None:
     """Raise ParameterError unless ``value`` is a finite number in the range."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(name, f"expected a number, got {value!r}")
@@ -99,27 +106,200 @@ class Site:
 
 
 class WindProfile(str, Enum):
-    """Shape of the wind speed over height."""
+    """Shape of the wind speed over height (see :mod:`launchopt.wind`)."""
 
-    UNIFORM = "uniform"
+    UNIFORM = "uniform"  #: w = speed
+    LINEAR = "linear"  #: w = speed + gradient z
+    POWER_LAW = "power_law"  #: w = speed (max(z, min_height) / reference_height)^exponent
+    SHELTER = "shelter"  #: sheltered_speed below shelter_height, speed above, tanh blend
 
 
 @dataclass(frozen=True)
 class Wind:
-    """Horizontal wind at the envelope.
+    """Horizontal wind, taken at the height z + height_offset of the balloon.
 
-    ``uniform``: the speed ``speed`` at every height. Further profiles add
-    their own fields; :mod:`launchopt.wind` turns a Wind into a symbolic w(z).
+    z is the height of the basket floor above the ground (the model state);
+    ``height_offset`` moves the point where the wind is read, e.g. to the
+    envelope's equator. Only the fields of the chosen profile are used.
     """
 
-    speed: float  #: Wind speed (uniform profile). [m/s]
+    speed: float  #: Wind speed: uniform value, value at the ground (linear), at the reference height (power_law), above the shelter (shelter). [m/s]
     profile: WindProfile = WindProfile.UNIFORM
+    gradient: float = 0.0  #: linear: dw/dz. [1/s]
+    reference_height: float = 10.0  #: power_law: height of ``speed``. [m]
+    exponent: float = 1.0 / 7.0  #: power_law: exponent (1/7 over open terrain). [-]
+    min_height: float = 1.0  #: power_law: below it the wind is constant (no infinite shear at the ground). [m]
+    shelter_height: float = 0.0  #: shelter: top of the sheltered layer. [m]
+    sheltered_speed: float = 0.0  #: shelter: wind below the shelter height. [m/s]
+    transition_width: float = 0.5  #: shelter: width of the tanh blend. [m]
+    height_offset: float = 0.0  #: wind read at z + height_offset. [m]
 
     def __post_init__(self):
         if not isinstance(self.profile, WindProfile):
             valid = ", ".join(p.value for p in WindProfile)
             raise ParameterError("profile", f"expected one of {valid}, got {self.profile!r}")
         _check("speed", self.speed, 0.0, 60.0, "m/s")
+        _check("gradient", self.gradient, -1.0, 1.0, "1/s")
+        _check("reference_height", self.reference_height, 0.0, 1000.0, "m", low_open=True)
+        _check("exponent", self.exponent, 0.0, 1.0)
+        _check("min_height", self.min_height, 0.0, 100.0, "m", low_open=True)
+        _check("shelter_height", self.shelter_height, 0.0, 200.0, "m")
+        _check("sheltered_speed", self.sheltered_speed, 0.0, 60.0, "m/s")
+        _check("transition_width", self.transition_width, 0.0, 50.0, "m", low_open=True)
+        _check("height_offset", self.height_offset, 0.0, 100.0, "m")
+
+
+class ThermalModel(str, Enum):
+    """Envelope temperature model."""
+
+    FROZEN = "frozen"  #: T_g constant (the paper's assumption for case U)
+    OPEN_ENVELOPE = "open_envelope"  #: dT_g/dt = (Q_burner - Q_loss) / (m_g c_p)
+
+
+#: Natural-shape envelope: wetted area S = coefficient V^(2/3); 6.73 makes 1,400 m^2 for
+#: 3,000 m^3 (Morris 1975, quoted in the seed paper). A sphere would be 4.84.
+NATURAL_SHAPE_AREA_COEFFICIENT = 1400.0 / 3000.0 ** (2.0 / 3.0)
+
+
+@dataclass(frozen=True)
+class Thermal:
+    """Envelope heat balance (open envelope at ambient pressure, constant volume)."""
+
+    model: ThermalModel = ThermalModel.FROZEN
+    heat_loss_coefficient: float = 0.0  #: Overall heat-transfer coefficient U. [W/(m^2 K)]
+    envelope_area: float | None = None  #: Wetted area S; None: natural shape from the volume. [m^2]
+    emissivity: float = 0.0  #: Effective emissivity of the radiation loss (0: off). [-]
+    specific_heat: float = 1005.0  #: c_p of the hot air. [J/(kg K)]
+    never_exceed_temperature: float = 393.15  #: Envelope limit (fabric), default 120 degC. [K]
+
+    def __post_init__(self):
+        if not isinstance(self.model, ThermalModel):
+            raise ParameterError("model", f"expected one of {', '.join(m.value for m in ThermalModel)}, got {self.model!r}")
+        _check("heat_loss_coefficient", self.heat_loss_coefficient, 0.0, 500.0, "W/(m^2 K)")
+        if self.envelope_area is not None:
+            _check("envelope_area", self.envelope_area, 0.0, 1.0e6, "m^2", low_open=True)
+        _check("emissivity", self.emissivity, 0.0, 1.0)
+        _check("specific_heat", self.specific_heat, 500.0, 2000.0, "J/(kg K)")
+        _check("never_exceed_temperature", self.never_exceed_temperature, 300.0, 600.0, "K")
+
+    def area(self, envelope_volume: float) -> float:
+        """Wetted area S: given, or the natural-shape estimate from the volume. [m^2]"""
+        if self.envelope_area is not None:
+            return self.envelope_area
+        return NATURAL_SHAPE_AREA_COEFFICIENT * envelope_volume ** (2.0 / 3.0)
+
+
+@dataclass(frozen=True)
+class Burn:
+    """One burn of a simulation schedule: ``burners`` burners at full power over [start, end)."""
+
+    start: float  #: [s]
+    end: float  #: [s]
+    burners: int = 1
+
+    def __post_init__(self):
+        _check("start", self.start, 0.0, 3600.0, "s")
+        _check("end", self.end, 0.0, 3600.0, "s")
+        if self.end <= self.start:
+            raise ParameterError("end", f"expected a burn end after its start {self.start:g} s, got {self.end:g} s")
+        if isinstance(self.burners, bool) or not isinstance(self.burners, int) or self.burners < 1:
+            raise ParameterError("burners", f"expected a whole number of burners >= 1, got {self.burners!r}")
+
+
+@dataclass(frozen=True)
+class Burners:
+    """Installed burners and, for simulation, a burn schedule.
+
+    The control q in [0, 1] is the fraction of the installed power
+    ``count * power`` burning; fuel flow is q count power / heating value
+    and the air receives q count power efficiency.
+    """
+
+    count: int = 0
+    power: float = 3.0e6  #: Rated heat release of one burner. [W]
+    efficiency: float = 1.0  #: Share of the heat release that heats the envelope air. [-]
+    fuel_heating_value: float = 46.42e6  #: Propane net heating value (seed paper). [J/kg]
+    schedule: tuple[Burn, ...] = ()
+
+    def __post_init__(self):
+        if isinstance(self.count, bool) or not isinstance(self.count, int) or not 0 <= self.count <= 8:
+            raise ParameterError("count", f"expected a whole number of burners in [0, 8], got {self.count!r}")
+        _check("power", self.power, 0.0, 2.0e7, "W", low_open=True)
+        _check("efficiency", self.efficiency, 0.0, 1.0, low_open=True)
+        _check("fuel_heating_value", self.fuel_heating_value, 1.0e6, 1.5e8, "J/kg", low_open=True)
+        for index, burn in enumerate(self.schedule):
+            if burn.burners > self.count:
+                raise ParameterError(f"schedule[{index}].burners", f"expected at most the {self.count} installed burners, got {burn.burners}")
+            if index and burn.start < self.schedule[index - 1].end:
+                raise ParameterError(
+                    f"schedule[{index}].start",
+                    f"expected burns in time order without overlap: starts at {burn.start:g} s, before the previous burn ends at {self.schedule[index - 1].end:g} s",
+                )
+
+    @property
+    def installed_power(self) -> float:
+        """count * power. [W]"""
+        return self.count * self.power
+
+    def fraction(self, t0: float, t1: float) -> float:
+        """Mean burner fraction q over [t0, t1] of the schedule. [-]"""
+        if self.count == 0 or t1 <= t0:
+            return 0.0
+        burning = sum(b.burners * max(0.0, min(b.end, t1) - max(b.start, t0)) for b in self.schedule)
+        return burning / (self.count * (t1 - t0))
+
+
+@dataclass(frozen=True)
+class Distortion:
+    """Envelope distortion and enhanced cooling, linear in the slip speed |u| (paper section 2).
+
+    V = V_0 (1 - volume_loss_per_slip |u|); C_Dx = C_Dx0 + lateral_drag_per_slip |u|;
+    C_Dz = C_Dz0 + vertical_drag_per_slip |u|; C_L = C_L0 + lift_per_slip |u|;
+    U = U_0 + heat_loss_per_slip |u|. All zero: an undistorted envelope.
+    """
+
+    volume_loss_per_slip: float = 0.0  #: [s/m]
+    lateral_drag_per_slip: float = 0.0  #: [s/m]
+    vertical_drag_per_slip: float = 0.0  #: [s/m]
+    lift_per_slip: float = 0.0  #: [s/m]
+    heat_loss_per_slip: float = 0.0  #: [W/(m^2 K) per m/s = J/(m^3 K)]
+
+    def __post_init__(self):
+        _check("volume_loss_per_slip", self.volume_loss_per_slip, 0.0, 0.1, "s/m")
+        _check("lateral_drag_per_slip", self.lateral_drag_per_slip, -1.0, 1.0, "s/m")
+        _check("vertical_drag_per_slip", self.vertical_drag_per_slip, -1.0, 1.0, "s/m")
+        _check("lift_per_slip", self.lift_per_slip, -1.0, 1.0, "s/m")
+        _check("heat_loss_per_slip", self.heat_loss_per_slip, 0.0, 100.0, "J/(m^3 K)")
+
+
+class AfterContact(str, Enum):
+    """What a simulation does at ground contact after lift-off."""
+
+    CONTINUE = "continue"  #: go on with the ground model (the balloon may rebound)
+    STOP = "stop"  #: end the simulation at the first contact
+
+
+@dataclass(frozen=True)
+class Ground:
+    """Penalty ground model: below z = 0 a spring-damper pushes the basket up.
+
+    Per unit inertial mass the ground acceleration is max(0, -omega^2 z - 2 zeta omega v_z),
+    omega = 2 pi natural_frequency, and basket friction decelerates the ground speed by
+    friction_coefficient times it. The default (2 Hz, zeta 0.7) sinks a few millimetres
+    and rebounds with a restitution coefficient of about 0.05.
+    """
+
+    after_contact: AfterContact = AfterContact.CONTINUE
+    natural_frequency: float = 2.0  #: [Hz]
+    damping_ratio: float = 0.7  #: [-]
+    friction_coefficient: float = 0.5  #: [-]
+
+    def __post_init__(self):
+        if not isinstance(self.after_contact, AfterContact):
+            raise ParameterError("after_contact", f"expected one of continue, stop, got {self.after_contact!r}")
+        _check("natural_frequency", self.natural_frequency, 0.1, 20.0, "Hz")
+        _check("damping_ratio", self.damping_ratio, 0.0, 5.0)
+        _check("friction_coefficient", self.friction_coefficient, 0.0, 2.0)
 
 
 @dataclass(frozen=True)
@@ -197,10 +377,27 @@ class Scenario:
     wind: Wind
     launch: Launch
     simulation: SimulationSettings = field(default_factory=SimulationSettings)
+    thermal: Thermal = field(default_factory=Thermal)
+    burners: Burners = field(default_factory=Burners)
+    distortion: Distortion = field(default_factory=Distortion)
+    ground: Ground = field(default_factory=Ground)
     name: str = "unnamed scenario"
     source: str | None = None  #: File the scenario was read from, if any.
 
     def __post_init__(self):
+        for burn in self.burners.schedule:
+            if burn.end > self.simulation.duration + 1e-9:
+                raise ParameterError(
+                    "burners.schedule",
+                    f"expected burns within the {self.simulation.duration:g}-s horizon, got one ending at {burn.end:g} s",
+                )
+        largest_slip = max(self.wind.speed, self.wind.sheltered_speed) + abs(self.launch.ground_speed)
+        if self.distortion.volume_loss_per_slip * largest_slip > 0.5:
+            raise ParameterError(
+                "distortion.volume_loss_per_slip",
+                f"expected a volume loss below 50 % at the largest slip speed {largest_slip:.2f} m/s, "
+                f"got {100 * self.distortion.volume_loss_per_slip * largest_slip:.0f} %",
+            )
         if self.launch.envelope_temperature < self.site.temperature:
             raise ParameterError(
                 "envelope_temperature",

@@ -18,7 +18,23 @@ import yaml
 
 from .atmosphere import isa_pressure, isa_temperature
 from .errors import ParameterError, ScenarioError
-from .params import Balloon, Launch, Method, Scenario, SimulationSettings, Site, Wind, WindProfile
+from .params import (
+    AfterContact,
+    Balloon,
+    Burn,
+    Burners,
+    Distortion,
+    Ground,
+    Launch,
+    Method,
+    Scenario,
+    SimulationSettings,
+    Site,
+    Thermal,
+    ThermalModel,
+    Wind,
+    WindProfile,
+)
 from .units import to_si
 
 __all__ = ["load_scenario", "scenario_from_dict", "SCHEMA"]
@@ -34,10 +50,15 @@ class Key:
     required: bool = False
     choices: tuple[str, ...] = ()
     text: bool = False
+    integer: bool = False
+    profiles: tuple[str, ...] = ()  #: wind keys: the profiles that use the key
 
 
-def _q(unit: str, required: bool = False) -> Key:
-    return Key(unit=unit, required=required)
+def _q(unit: str, required: bool = False, profiles: tuple[str, ...] = ()) -> Key:
+    return Key(unit=unit, required=required, profiles=profiles)
+
+
+_BURN_SCHEMA = {"start": _q("s", True), "end": _q("s", True), "burners": Key(integer=True)}
 
 
 SCHEMA: dict[str, Any] = {
@@ -60,6 +81,42 @@ SCHEMA: dict[str, Any] = {
     "wind": {
         "profile": Key(choices=tuple(p.value for p in WindProfile)),
         "speed": _q("m/s", True),
+        "height_offset": _q("m"),
+        "gradient": _q("1/s", profiles=("linear",)),
+        "reference_height": _q("m", profiles=("power_law",)),
+        "exponent": _q("", profiles=("power_law",)),
+        "min_height": _q("m", profiles=("power_law",)),
+        "shelter_height": _q("m", profiles=("shelter",)),
+        "sheltered_speed": _q("m/s", profiles=("shelter",)),
+        "transition_width": _q("m", profiles=("shelter",)),
+    },
+    "thermal": {
+        "model": Key(choices=tuple(m.value for m in ThermalModel)),
+        "heat_loss_coefficient": _q("W/(m^2*K)"),
+        "envelope_area": _q("m^2"),
+        "emissivity": _q(""),
+        "specific_heat": _q("J/(kg*K)"),
+        "never_exceed_temperature": _q("K"),
+    },
+    "burners": {
+        "count": Key(integer=True),
+        "power": _q("W"),
+        "efficiency": _q(""),
+        "fuel_heating_value": _q("J/kg"),
+        "schedule": Key(unit=None),
+    },
+    "distortion": {
+        "volume_loss_per_slip": _q("s/m"),
+        "lateral_drag_per_slip": _q("s/m"),
+        "vertical_drag_per_slip": _q("s/m"),
+        "lift_per_slip": _q("s/m"),
+        "heat_loss_per_slip": _q("J/(m^3*K)"),
+    },
+    "ground": {
+        "after_contact": Key(choices=tuple(a.value for a in AfterContact)),
+        "natural_frequency": _q("Hz"),
+        "damping_ratio": _q(""),
+        "friction_coefficient": _q(""),
     },
     "launch": {
         "envelope_temperature": _q("K", True),
@@ -171,6 +228,14 @@ def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
     for key, value in raw.items():
         spec = schema[key]
         path = f"{name}.{key}"
+        if spec.unit is None:  # structured value, handled by the caller
+            values[key] = value
+            continue
+        if spec.integer:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ScenarioError(f"expected a whole number, got {value!r}", source, path)
+            values[key] = value
+            continue
         if spec.choices:
             if not isinstance(value, str) or value.lower() not in spec.choices:
                 raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {value!r}", source, path)
@@ -209,18 +274,70 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
 
     balloon = _build(Balloon, _section(data, "balloon", source), "balloon", data, source)
     site = _site(_section(data, "site", source), data, source)
-    wind_values = _section(data, "wind", source)
-    wind_values["profile"] = WindProfile(wind_values.get("profile", "uniform"))
-    wind = _build(Wind, wind_values, "wind", data, source)
+    wind = _wind(_section(data, "wind", source), data, source)
     launch = _build(Launch, _section(data, "launch", source), "launch", data, source)
     sim_values = _section(data, "simulation", source)
     if "method" in sim_values:
         sim_values["method"] = Method(sim_values["method"])
     settings = _build(SimulationSettings, sim_values, "simulation", data, source)
+    thermal_values = _section(data, "thermal", source)
+    if "model" in thermal_values:
+        thermal_values["model"] = ThermalModel(thermal_values["model"])
+    thermal = _build(Thermal, thermal_values, "thermal", data, source)
+    burners = _burners(_section(data, "burners", source), data, source)
+    distortion = _build(Distortion, _section(data, "distortion", source), "distortion", data, source)
+    ground_values = _section(data, "ground", source)
+    if "after_contact" in ground_values:
+        ground_values["after_contact"] = AfterContact(ground_values["after_contact"])
+    ground = _build(Ground, ground_values, "ground", data, source)
     try:
-        return Scenario(balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, name=name.strip(), source=source)
+        return Scenario(
+            balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, thermal=thermal,
+            burners=burners, distortion=distortion, ground=ground, name=name.strip(), source=source,
+        )
     except ParameterError as exc:
-        raise ScenarioError(exc.message, source, f"launch.{exc.field}") from None
+        key_path = exc.field if "." in exc.field else f"launch.{exc.field}"
+        raise ScenarioError(exc.message, source, key_path) from None
+
+
+def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
+    profile = WindProfile(values.get("profile", "uniform"))
+    values["profile"] = profile
+    for key in values:
+        users = SCHEMA["wind"][key].profiles
+        if users and profile.value not in users:
+            raise ScenarioError(f"only used by the {', '.join(users)} profile, not by {profile.value}", source, f"wind.{key}")
+    return _build(Wind, values, "wind", raw, source)
+
+
+def _burners(values: dict[str, Any], raw: Mapping, source: str | None) -> Burners:
+    schedule = values.pop("schedule", None) or []
+    if not isinstance(schedule, list):
+        raise ScenarioError(f"expected a list of burns such as [{{start: 2 s, end: 6 s, burners: 1}}], got {schedule!r}", source, "burners.schedule")
+    burns = []
+    for index, item in enumerate(schedule):
+        path = f"burners.schedule[{index}]"
+        if not isinstance(item, dict):
+            raise ScenarioError(f"expected a burn {{start, end, burners}}, got {item!r}", source, path)
+        _check_keys(item, _BURN_SCHEMA, f"{path}.", source)
+        burn_values: dict[str, Any] = {}
+        for key, value in item.items():
+            if key == "burners":
+                if isinstance(value, bool) or not isinstance(value, int):
+                    raise ScenarioError(f"expected a whole number, got {value!r}", source, f"{path}.burners")
+                burn_values[key] = value
+                continue
+            try:
+                burn_values[key] = to_si(value, "s")
+            except ValueError as exc:
+                raise ScenarioError(str(exc), source, f"{path}.{key}") from None
+        try:
+            burns.append(Burn(**burn_values))
+        except ParameterError as exc:
+            raise ScenarioError(exc.message, source, f"{path}.{exc.field}") from None
+    if burns and "count" not in values:
+        raise ScenarioError("missing required key 'count' (a schedule needs burners)", source, "burners.count")
+    return _build(Burners, {**values, "schedule": tuple(burns)}, "burners", raw, source)
 
 
 def _site(values: dict[str, float], raw: Mapping, source: str | None) -> Site:

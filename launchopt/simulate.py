@@ -22,7 +22,7 @@ import numpy as np
 from .analysis import closed_forms
 from .errors import SolverError
 from .model import Model, ModelOptions, build_model, model_options
-from .params import Method, Scenario
+from .params import AfterContact, Method, Scenario
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
 __all__ = ["simulate", "step_function", "grid_function"]
@@ -147,12 +147,15 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     step : float, optional
         Fixed step of rk4/rk2/euler and output sampling of every method;
         default ``scenario.simulation.step``. The step is shortened so that
-        the horizon is a whole number of steps. [s]
+        the horizon is a whole number of steps. The burn schedule is applied
+        as the mean burner fraction of each step (exact on boundaries that
+        fall on the step grid; the fuel is exact either way). [s]
 
     Returns
     -------
     Trajectory
-        Samples from release to the horizon, or to the first ground contact.
+        Samples from release to the horizon; with ``ground.after_contact:
+        stop``, to the first ground contact after lift-off.
 
     Raises
     ------
@@ -164,17 +167,21 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     step = settings.step if step is None else float(step)
     if not (math.isfinite(step) and 0.0 < step <= settings.duration):
         raise ValueError(f"step: expected a number in (0, {settings.duration:g}] s, got {step!r}")
-    options = model_options(scenario)
+    continues = scenario.ground.after_contact is AfterContact.CONTINUE
+    options = model_options(scenario, ground=continues)
     model = build_model(options)
     p = model.parameters(scenario)
     n_steps = max(1, math.ceil(settings.duration / step - 1e-9))
     h = settings.duration / n_steps
+    t = h * np.arange(n_steps + 1)
     x0 = model.scenario_initial_state(scenario)
-    controls = np.zeros((model.n_controls, n_steps))
+    controls = np.array([[scenario.burners.fraction(t[k], t[k + 1]) for k in range(n_steps)]])
+    # Sample k carries the control of the step that starts there (the last sample repeats the last step).
+    control_samples = np.vstack([controls.T, controls.T[-1:]])
     forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch)
     z_index = model.state_index("z")
 
-    def finish(t, states, control_samples, status, message, contact=None):
+    def finish(t, states, control_samples, status, message, contacts=()):
         outputs = np.asarray(model.outputs.map(len(t))(states.T, control_samples.T, p)).T
         if not (np.all(np.isfinite(states)) and np.all(np.isfinite(outputs))):
             raise SolverError(f"scenario {scenario.name!r}: {method.value} produced non-finite values", status="non_finite")
@@ -182,41 +189,46 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
             t=t, states=states, controls=control_samples, outputs=outputs,
             state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=method, step=h, status=status, message=message,
-            ground_contact=contact, closed_form=forms,
+            ground_contacts=tuple(contacts), closed_form=forms,
         )
 
-    accel_z0 = float(model.rhs(x0, 0.0, p)[model.state_index("vz")])
+    accel_z0 = float(model.rhs(x0, controls[:, 0], p)[model.state_index("vz")])
     if scenario.launch.height <= 0.0 and scenario.launch.vertical_speed <= 0.0 and accel_z0 <= 0.0:
         message = (
             f"no lift-off: net vertical force at release {accel_z0 * forms['inertial_mass']:.0f} N <= 0 "
             f"(launch condition, Eq. 5, not met)"
         )
-        return finish(np.zeros(1), x0[None, :], np.zeros((1, model.n_controls)), SimulationStatus.NO_LIFTOFF, message)
+        return finish(t[:1], x0[None, :], control_samples[:1], SimulationStatus.NO_LIFTOFF, message)
 
     grid = grid_function(options, method, n_steps, settings.rtol, settings.atol)
     try:
-        states = np.asarray(grid(x0, controls, p, h)).T
+        states = np.vstack([x0, np.asarray(grid(x0, controls, p, h)).T])
     except RuntimeError as exc:
         raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {exc}", status="integrator_error") from exc
-    states = np.vstack([x0, states])
-    t = h * np.arange(n_steps + 1)
-    control_samples = np.vstack([controls.T[:1], controls.T])
 
     z = states[:, z_index]
-    falling_through = (z[1:] <= 0.0) & (z[:-1] > 0.0)
+    crossing = (z[1:] <= 0.0) & (z[:-1] > 0.0)
     # Lifted off from the ground (checked above) but below it after the first step: a hop
     # shorter than one step. (Euler's first step from rest stays at exactly z = 0: not a contact.)
-    falling_through[0] |= z[0] <= 0.0 and z[1] < 0.0
-    falling_through = np.nonzero(falling_through)[0]
-    if falling_through.size == 0:
+    crossing[0] |= z[0] <= 0.0 and z[1] < 0.0
+    steps_with_contact = np.nonzero(crossing)[0]
+    if steps_with_contact.size == 0:
         return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")
-    k = int(falling_through[0])  # contact in (t[k], t[k+1]]
+    if not continues:
+        steps_with_contact = steps_with_contact[:1]
     stepper = step_function(options, method, settings.rtol, settings.atol)
-    tau, state_c = _locate_contact(stepper, states[k], controls[:, k], p, h, z_index)
-    state_c[z_index] = 0.0  # on the ground, to the event tolerance
-    t = np.append(t[: k + 1], t[k] + tau)
-    states = np.vstack([states[: k + 1], state_c])
-    control_samples = control_samples[: k + 2]
-    contact = GroundContact(time=float(t[-1]), distance=float(state_c[model.state_index("x")]), vertical_speed=float(state_c[model.state_index("vz")]))
-    message = f"ground contact at {contact.time:.2f} s, {contact.distance:.1f} m downwind"
-    return finish(t, states, control_samples, SimulationStatus.GROUND_CONTACT, message, contact)
+    contacts, contact_states = [], []
+    for k in steps_with_contact:  # contact in (t[k], t[k+1]]
+        tau, state_c = _locate_contact(stepper, states[k], controls[:, k], p, h, z_index)
+        state_c[z_index] = 0.0  # on the ground, to the event tolerance
+        contact_states.append(state_c)
+        contacts.append(GroundContact(time=float(t[k] + tau), distance=float(state_c[model.state_index("x")]), vertical_speed=float(state_c[model.state_index("vz")])))
+    first = contacts[0]
+    if continues:
+        message = f"{len(contacts)} ground contact(s), the first at {first.time:.2f} s, {first.distance:.1f} m downwind"
+        return finish(t, states, control_samples, SimulationStatus.COMPLETED, message, contacts)
+    k = int(steps_with_contact[0])
+    t = np.append(t[: k + 1], first.time)
+    states = np.vstack([states[: k + 1], contact_states[0]])
+    message = f"stopped at ground contact at {first.time:.2f} s, {first.distance:.1f} m downwind"
+    return finish(t, states, control_samples[: k + 2], SimulationStatus.GROUND_CONTACT, message, contacts)

@@ -17,8 +17,8 @@ __all__ = ["SimulationStatus", "GroundContact", "Trajectory"]
 class SimulationStatus(str, Enum):
     """How a simulation ended. All three are successful integrations."""
 
-    COMPLETED = "completed"  #: reached the end of the horizon in the air
-    GROUND_CONTACT = "ground_contact"  #: stopped at the first touchdown after lift-off
+    COMPLETED = "completed"  #: reached the end of the horizon (possibly after ground contacts)
+    GROUND_CONTACT = "ground_contact"  #: stopped at the first touchdown (ground.after_contact: stop)
     NO_LIFTOFF = "no_liftoff"  #: launch condition (Eq. 5) not met: the balloon stays on the ground
 
 
@@ -69,7 +69,8 @@ def _first_sign_change(t: np.ndarray, y: np.ndarray) -> float | None:
 class Trajectory:
     """A simulated launch, sampled in time, all arrays in SI.
 
-    ``states[k]``, ``controls[k]`` and ``outputs[k]`` belong to time ``t[k]``;
+    ``states[k]`` and ``outputs[k]`` belong to time ``t[k]``, ``controls[k]``
+    to the step that starts there;
     the names of their columns are ``state_names``, ``control_names`` and
     ``output_names`` (see :mod:`launchopt.model`).
     """
@@ -86,7 +87,7 @@ class Trajectory:
     step: float
     status: SimulationStatus
     message: str
-    ground_contact: GroundContact | None
+    ground_contacts: tuple[GroundContact, ...] = ()
     closed_form: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
@@ -121,6 +122,26 @@ class Trajectory:
     def vz(self) -> np.ndarray:
         """Vertical speed. [m/s]"""
         return self.state("vz")
+
+    @property
+    def ground_contact(self) -> GroundContact | None:
+        """The first touchdown after lift-off, or None."""
+        return self.ground_contacts[0] if self.ground_contacts else None
+
+    @property
+    def Tg(self) -> np.ndarray:
+        """Mean envelope (hot-air) temperature. [K]"""
+        return self.state("Tg")
+
+    @property
+    def fuel_mass(self) -> np.ndarray:
+        """Propane burnt since release. [kg]"""
+        return self.state("fuel_mass")
+
+    @property
+    def burner_fraction(self) -> np.ndarray:
+        """Burner fraction q of the step starting at each sample. [-]"""
+        return self.controls[:, self.control_names.index("burner_fraction")]
 
     @property
     def lifted_off(self) -> bool:
@@ -168,11 +189,22 @@ class Trajectory:
             out["max_climb_angle_deg"] = None
         out["excess_lift_zero_time_s"] = _first_sign_change(t, self.output("excess_lift"))
         out["ground_contact"] = None if self.ground_contact is None else self.ground_contact.as_dict()
+        out["ground_contacts"] = [c.as_dict() for c in self.ground_contacts]
+        out["max_ground_penetration_m"] = float(max(0.0, -float(np.min(z))))
+        wind, ground_speed = self.output("wind_speed"), self.output("ground_speed")
+        out["simulated_half_time_s"] = _first_sign_change(t, ground_speed - 0.5 * wind) if ground_speed[0] < 0.5 * wind[0] else None
+        out["fuel_kg"] = float(self.fuel_mass[-1])
+        tg = self.Tg
+        out["max_envelope_temperature_K"] = float(np.max(tg))
+        out["never_exceed_temperature_K"] = self.scenario.thermal.never_exceed_temperature
+        out["never_exceed_exceeded"] = bool(np.max(tg) > self.scenario.thermal.never_exceed_temperature)
         out["final"] = {
             "time_s": float(t[-1]),
             "distance_m": float(x[-1]),
             "height_m": float(z[-1]),
             "slip_speed_m_s": float(self.u[-1]),
             "vertical_speed_m_s": float(self.vz[-1]),
+            "envelope_temperature_K": float(tg[-1]),
+            "fuel_kg": float(self.fuel_mass[-1]),
         }
         return out

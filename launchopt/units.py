@@ -29,6 +29,11 @@ DIMENSION_NAMES = {
     "W": ("a power", "'3 MW'"),
     "J/kg": ("a specific energy", "'46.42 MJ/kg'"),
     "W/(m^2*K)": ("a heat-transfer coefficient", "'10 W/(m^2*K)'"),
+    "J/(kg*K)": ("a specific heat", "'1005 J/(kg*K)'"),
+    "J/(m^3*K)": ("a heat-transfer coefficient per slip speed", "'2 W/(m^2*K)/(m/s)'"),
+    "s/m": ("a change per slip speed", "'0.02 s/m' or '0.02 / (m/s)'"),
+    "Hz": ("a frequency", "'2 Hz'"),
+    "1/s": ("a wind gradient", "'0.05 1/s' or '0.05 (m/s)/m'"),
 }
 
 _NUMBER = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")

@@ -1,9 +1,19 @@
 """Wind speed over height as symbolic functions w(z; parameters).
 
 Each profile is a pair: the names of its parameters (entries of the model's
-parameter vector) and a CasADi expression of the height. Wind is taken at the
-height of the balloon's reference point z (the basket floor; z = 0 on the
-ground), which is the state the model integrates.
+parameter vector) and a CasADi expression of the height. The wind is read at
+z + height_offset, where z is the height of the basket floor above the ground
+(the model state) and ``height_offset`` a parameter (0 by default; set it to
+the envelope equator's height above the basket to read the wind there).
+
+Profiles (``w`` is ``wind_speed``, h the reading height):
+
+- ``uniform``: w;
+- ``linear``: w + gradient h (w at the ground);
+- ``power_law``: w (max(h, min_height) / reference_height)^exponent, with a
+  smooth max (so the NLPs see no kink) and constant wind below ``min_height``;
+- ``shelter``: sheltered_speed + (w - sheltered_speed) (1 + tanh((h - shelter_height) / width)) / 2,
+  a smooth step of width ``transition_width`` at the top of the sheltered layer.
 """
 
 from __future__ import annotations
@@ -17,7 +27,10 @@ from .params import Wind, WindProfile
 __all__ = ["parameter_names", "parameter_values", "speed_expression"]
 
 _PARAMETERS: dict[WindProfile, tuple[str, ...]] = {
-    WindProfile.UNIFORM: ("wind_speed",),
+    WindProfile.UNIFORM: ("wind_speed", "wind_height_offset"),
+    WindProfile.LINEAR: ("wind_speed", "wind_height_offset", "wind_gradient"),
+    WindProfile.POWER_LAW: ("wind_speed", "wind_height_offset", "wind_reference_height", "wind_exponent", "wind_min_height"),
+    WindProfile.SHELTER: ("wind_speed", "wind_height_offset", "wind_shelter_height", "wind_sheltered_speed", "wind_transition_width"),
 }
 
 
@@ -28,9 +41,18 @@ def parameter_names(profile: WindProfile) -> tuple[str, ...]:
 
 def parameter_values(wind: Wind) -> dict[str, float]:
     """Numeric values of the profile parameters of ``wind``, in SI."""
-    if wind.profile is WindProfile.UNIFORM:
-        return {"wind_speed": wind.speed}
-    raise NotImplementedError(f"wind profile {wind.profile.value}")  # pragma: no cover - enum is closed
+    values = {
+        "wind_speed": wind.speed,
+        "wind_height_offset": wind.height_offset,
+        "wind_gradient": wind.gradient,
+        "wind_reference_height": wind.reference_height,
+        "wind_exponent": wind.exponent,
+        "wind_min_height": wind.min_height,
+        "wind_shelter_height": wind.shelter_height,
+        "wind_sheltered_speed": wind.sheltered_speed,
+        "wind_transition_width": wind.transition_width,
+    }
+    return {name: values[name] for name in _PARAMETERS[wind.profile]}
 
 
 def speed_expression(profile: WindProfile, height, parameters: Mapping[str, ca.SX]):
@@ -41,10 +63,22 @@ def speed_expression(profile: WindProfile, height, parameters: Mapping[str, ca.S
     profile : WindProfile
         Shape of the profile.
     height : casadi.SX
-        Height above the ground z. [m]
+        Height of the basket floor above the ground z. [m]
     parameters : mapping
         Symbols of the profile parameters, by name.
     """
+    w = parameters["wind_speed"]
+    h = height + parameters["wind_height_offset"]
     if profile is WindProfile.UNIFORM:
-        return parameters["wind_speed"] + 0.0 * height
+        return w + 0.0 * h
+    if profile is WindProfile.LINEAR:
+        return w + parameters["wind_gradient"] * h
+    if profile is WindProfile.POWER_LAW:
+        floor = parameters["wind_min_height"]
+        smooth_max = 0.5 * (h + floor + ca.sqrt((h - floor) ** 2 + (0.05 * floor) ** 2))
+        return w * (smooth_max / parameters["wind_reference_height"]) ** parameters["wind_exponent"]
+    if profile is WindProfile.SHELTER:
+        low = parameters["wind_sheltered_speed"]
+        blend = 0.5 * (1.0 + ca.tanh((h - parameters["wind_shelter_height"]) / parameters["wind_transition_width"]))
+        return low + (w - low) * blend
     raise NotImplementedError(f"wind profile {profile.value}")  # pragma: no cover - enum is closed

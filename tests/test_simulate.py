@@ -25,6 +25,7 @@ import pytest
 from scipy.optimize import brentq
 
 import launchopt
+from launchopt.params import AfterContact
 from launchopt import analysis
 from launchopt.trajectory import SimulationStatus
 
@@ -59,7 +60,9 @@ def reference(scenario: launchopt.Scenario, t_eval=None) -> ref_model.ReferenceS
 
 
 def with_launch(scenario, **changes):
-    return replace(scenario, launch=replace(scenario.launch, **changes))
+    """Launch changed; the simulation stops at the first ground contact, as the reference does."""
+    stop = replace(scenario.ground, after_contact=AfterContact.STOP)
+    return replace(scenario, launch=replace(scenario.launch, **changes), ground=stop)
 
 
 def with_simulation(scenario, **changes):
