@@ -264,6 +264,27 @@ class Distortion:
     lift_per_slip: float = 0.0  #: [s/m]
     heat_loss_per_slip: float = 0.0  #: [W/(m^2 K) per m/s = J/(m^3 K)]
 
+    @classmethod
+    def case_d_defaults(cls) -> "Distortion":
+        """The documented defaults, chosen to give the shape of the paper's case D.
+
+        The paper prints no distortion law. These round values were picked by
+        simulating case D (12 kn, 115 degC, released at 4 m climbing 0.5 m/s,
+        no burner) and comparing with its printed shape: a 3.4 %-per-m/s volume
+        loss (21 % at the 6.2 m/s initial slip) is what turns the initial excess
+        lift negative; +0.025 C_Dx and +0.01 C_Dz per m/s for the dished shape;
+        +0.05 W/(m^2 K) per m/s of forced-convection loss; C_L unchanged. The
+        shape is very sensitive near these values (a marginal launch): see
+        README, "Case D", for the rows reached and missed.
+        """
+        return cls(
+            volume_loss_per_slip=0.034,
+            lateral_drag_per_slip=0.025,
+            vertical_drag_per_slip=0.01,
+            lift_per_slip=0.0,
+            heat_loss_per_slip=0.05,
+        )
+
     def __post_init__(self):
         _check("volume_loss_per_slip", self.volume_loss_per_slip, 0.0, 0.1, "s/m")
         _check("lateral_drag_per_slip", self.lateral_drag_per_slip, -1.0, 1.0, "s/m")

@@ -285,7 +285,10 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
         thermal_values["model"] = ThermalModel(thermal_values["model"])
     thermal = _build(Thermal, thermal_values, "thermal", data, source)
     burners = _burners(_section(data, "burners", source), data, source)
-    distortion = _build(Distortion, _section(data, "distortion", source), "distortion", data, source)
+    distortion = Distortion()
+    if "distortion" in data:  # a distortion block: omitted keys take the documented case-D defaults
+        given = _section(data, "distortion", source)
+        distortion = _build(Distortion, {**vars(Distortion.case_d_defaults()), **given}, "distortion", data, source)
     ground_values = _section(data, "ground", source)
     if "after_contact" in ground_values:
         ground_values["after_contact"] = AfterContact(ground_values["after_contact"])

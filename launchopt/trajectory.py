@@ -165,10 +165,12 @@ class Trajectory:
             "density_altitude_m": self.scenario.site.density_altitude,
             "half_time_s": cf["half_time"],
             "half_time_distance_m": cf["half_time_distance"],
-            "static_lift_N": cf["static_lift"],
-            "inert_weight_N": cf["inert_weight"],
-            "initial_aero_lift_N": cf["initial_aero_lift"],
-            "launch_condition_met": cf["launch_condition_met"],
+            # At release, from the model (Eq. 12, aerodynamic lift, Eq. 5 with the distorted
+            # coefficients when there is distortion; equal to the closed forms otherwise).
+            "static_lift_N": float(self.output("static_lift")[0]),
+            "inert_weight_N": float(self.output("inert_weight")[0]),
+            "initial_aero_lift_N": float(self.output("aero_lift")[0]),
+            "launch_condition_met": bool(self.output("excess_lift")[0] > 0.0),
             "min_safe_envelope_temperature_K": cf["min_safe_envelope_temperature"],
             "envelope_temperature_K": float(self.state("Tg")[0]),
         }

@@ -156,3 +156,66 @@ def test_scenario_error_is_a_value_error():
 def test_knot_constant():
     # International knot: 1852 m per hour.
     assert math.isclose(KNOT, 0.514444444444, rel_tol=1e-11)
+
+
+THERMAL = VALID + textwrap.dedent(
+    """\
+    thermal:
+      model: open_envelope
+      heat_loss_coefficient: 10 W/(m^2*K)
+    burners:
+      count: 2
+      power: 3 MW
+      efficiency: 0.9
+      schedule:
+        - {start: 2 s, end: 6 s, burners: 1}
+        - {start: 10 s, end: 14 s, burners: 2}
+    """
+)
+
+
+def test_thermal_and_burner_blocks_in_si(tmp_path):
+    scenario = launchopt.load_scenario(write(tmp_path, THERMAL))
+    assert scenario.thermal.model.value == "open_envelope"
+    assert scenario.thermal.heat_loss_coefficient == 10.0
+    assert scenario.burners.installed_power == 6.0e6 and scenario.burners.efficiency == 0.9
+    assert [(b.start, b.end, b.burners) for b in scenario.burners.schedule] == [(2.0, 6.0, 1), (10.0, 14.0, 2)]
+    # One of two burners over [2, 6) s: mean fraction 1/2 over [2, 6], 1/4 over [0, 8].
+    assert scenario.burners.fraction(2.0, 6.0) == pytest.approx(0.5)
+    assert scenario.burners.fraction(0.0, 8.0) == pytest.approx(0.25)
+
+
+def test_wind_profile_keys(tmp_path):
+    text = VALID.replace("  profile: uniform\n", "  profile: shelter\n  shelter_height: 4 m\n  sheltered_speed: 1 kn\n")
+    scenario = launchopt.load_scenario(write(tmp_path, text))
+    assert scenario.wind.shelter_height == 4.0 and scenario.wind.sheltered_speed == pytest.approx(1852 / 3600)
+
+
+BAD_THERMAL = [
+    ("negative power", ("power: 3 MW", "power: -3 MW"), "burners.power", "expected a value in (0"),
+    ("efficiency above one", ("efficiency: 0.9", "efficiency: 1.2"), "burners.efficiency", "(0, 1]"),
+    ("efficiency zero", ("efficiency: 0.9", "efficiency: 0"), "burners.efficiency", "(0, 1]"),
+    ("overlapping burns", ("{start: 10 s, end: 14 s", "{start: 5 s, end: 14 s"), "burners.schedule[1].start", "without overlap"),
+    ("burn past the horizon", ("end: 14 s", "end: 70 s"), "burners.schedule", "within the 60-s horizon"),
+    ("burn ends before it starts", ("end: 6 s", "end: 1 s"), "burners.schedule[0].end", "after its start"),
+    ("more burners than installed", ("end: 14 s, burners: 2", "end: 14 s, burners: 3"), "burners.schedule[1].burners", "at most the 2 installed"),
+    ("fractional burner count", ("count: 2", "count: 1.5"), "burners.count", "whole number"),
+    ("unknown burn key", ("{start: 2 s", "{begin: 2 s"), "burners.schedule[0].begin", "unknown key"),
+    ("wrong unit of power", ("power: 3 MW", "power: 3 kg"), "burners.power", "expected a power"),
+    ("unknown thermal model", ("model: open_envelope", "model: closed"), "thermal.model", "frozen, open_envelope"),
+    ("negative heat loss", ("10 W/(m^2*K)", "-10 W/(m^2*K)"), "thermal.heat_loss_coefficient", "expected a value in"),
+    ("shelter height below zero", ("profile: uniform\n", "profile: shelter\n  shelter_height: -2 m\n"), "wind.shelter_height", "expected a value in [0"),
+    ("key of another profile", ("profile: uniform\n", "profile: uniform\n  gradient: 0.1 1/s\n"), "wind.gradient", "only used by the linear profile"),
+]
+
+
+@pytest.mark.parametrize("what, change, key_path, words", BAD_THERMAL, ids=[b[0] for b in BAD_THERMAL])
+def test_bad_thermal_input_is_a_scenario_error(tmp_path, what, change, key_path, words):
+    old, new = change
+    assert old in THERMAL, f"test broken: {old!r} not in the valid file"
+    path = write(tmp_path, THERMAL.replace(old, new, 1))
+    with pytest.raises(ScenarioError) as info:
+        launchopt.load_scenario(path)
+    message = str(info.value)
+    assert words in message and str(path) in message and "\n" not in message
+    assert info.value.key_path == key_path
