@@ -1,10 +1,11 @@
-"""Reproduce the seed paper's case U (Figs. 2-4) and print our numbers beside the paper's.
+"""Reproduce the seed paper's cases U (Figs. 2-4) and D (Figs. 5-7) beside the paper's numbers.
 
     python scripts/reproduce_paper.py [--out out/paper]
 
 Writes OUT/case_u/fig2_speeds.png, fig3_trajectory.png, fig4_forces.png with
 the paper's RK2 (0.1 s) curve, and the Euler and no-drag (Eqs. 9-10) curves
-overlaid as in the paper, plus OUT/case_u/comparison.json. cvodes at tight
+overlaid as in the paper, OUT/case_d/ the same figures for case D (the
+paper's Figs. 5-7, RK2 0.1 s), and comparison.json in each. cvodes at tight
 tolerance is the accuracy reference.
 """
 
@@ -55,6 +56,51 @@ def case_u_figures(trajectory: launchopt.Trajectory) -> dict[str, float]:
     }
 
 
+CASE_D_ROWS = (
+    ("half_time_s", 6.77, "s"),
+    ("first_contact_distance_m", 192.0, "m"),
+    ("excess_lift_positive_again_s", 25.0, "s"),
+    ("aero_lift_10s_N", 175.0, "N"),
+    ("lateral_drag_10s_N", 600.0, "N (paper: below)"),
+    ("distance_60s_m", 300.0, "m"),
+    ("height_60s_m", 4.0, "m (launch height)"),
+)
+
+
+def case_d_figures(trajectory: launchopt.Trajectory) -> dict[str, float]:
+    """The REFERENCE.md case-D shape figures from one trajectory."""
+    s = trajectory.summary()
+    t, excess = trajectory.t, trajectory.output("excess_lift")
+    up = np.nonzero((excess[:-1] < 0.0) & (excess[1:] >= 0.0))[0]
+    return {
+        "half_time_s": s["half_time_s"],
+        "first_contact_distance_m": s["ground_contact"]["distance_m"] if s["ground_contact"] else float("nan"),
+        "excess_lift_positive_again_s": float(t[up[0] + 1]) if up.size else float("nan"),
+        "aero_lift_10s_N": float(np.interp(10.0, t, trajectory.output("aero_lift"))),
+        "lateral_drag_10s_N": float(np.interp(10.0, t, trajectory.output("drag_lateral"))),
+        "distance_60s_m": float(trajectory.x[-1]),
+        "height_60s_m": float(trajectory.z[-1]),
+    }
+
+
+def print_rows(title: str, rows, ours: dict[str, float]) -> None:
+    print(f"\n{title}\n{'figure':40s} {'paper':>10s} {'launchopt':>12s}")
+    for key, paper, unit in rows:
+        print(f"{key:40s} {paper:10.2f} {ours[key]:12.3f}  {unit}")
+
+
+def reproduce_case_d(out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    scenario = launchopt.load_scenario(ROOT / "problems" / "daidzic_case_d.yaml")
+    reference = launchopt.simulate(scenario, method="cvodes", step=0.1)
+    rk2 = launchopt.simulate(scenario, method="rk2", step=0.1)
+    paths = write_figures(rk2, out, comparisons=(reference,))
+    ours = case_d_figures(reference)
+    print_rows("Case D (cvodes; figures RK2 0.1 s with cvodes dashed)", CASE_D_ROWS, ours)
+    write_summary({"case_d": ours, "paper": {k: v for k, v, _ in CASE_D_ROWS}}, out / "comparison.json")
+    print("wrote " + ", ".join(str(p) for p in paths + [out / "comparison.json"]))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
@@ -71,9 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     paths = write_figures(rk2, out, comparisons=(euler,), no_drag=True)
 
     ours = case_u_figures(reference)
-    print(f"{'figure':40s} {'paper':>10s} {'launchopt':>12s}")
-    for key, paper, unit in CASE_U_ROWS:
-        print(f"{key:40s} {paper:10.2f} {ours[key]:12.3f}  {unit}")
+    print_rows("Case U (cvodes)", CASE_U_ROWS, ours)
     z_ref = np.interp(rk2_coarse.t, reference.t, reference.z)
     differences = {
         "rk2_0.1_max_abs_z_error_m": float(np.max(np.abs(rk2.z - reference.z))),
@@ -85,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{key:40s} {'':10s} {value:12.2e}  m (against cvodes)")
     write_summary({"case_u": ours, "paper": {k: v for k, v, _ in CASE_U_ROWS}, "methods": differences}, out / "comparison.json")
     print("wrote " + ", ".join(str(p) for p in paths + [out / "comparison.json"]))
+    reproduce_case_d(Path(args.out) / "case_d")
     return 0
 
 
