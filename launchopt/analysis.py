@@ -141,8 +141,11 @@ def lift_sensitivities(ambient_temperature, gas_temperature) -> dict[str, float]
     }
 
 
-def closed_forms(balloon: Balloon, site: Site, wind: Wind, launch: Launch) -> dict[str, float]:
+def closed_forms(balloon: Balloon, site: Site, wind: Wind, launch: Launch, wind_speed: float | None = None) -> dict[str, float]:
     """All closed-form figures for a launch, in SI (uniform wind at release).
+
+    ``wind_speed`` is the wind at the release height (default ``wind.speed``,
+    which is that of a uniform profile); the closed forms treat it as uniform.
 
     Keys: ``ambient_density``, ``gas_density``, ``inertial_mass``, ``Kx``, ``Kz``,
     ``N``, ``static_lift``, ``inert_weight``, ``initial_aero_lift``,
@@ -155,7 +158,8 @@ def closed_forms(balloon: Balloon, site: Site, wind: Wind, launch: Launch) -> di
     mass = inertial_mass(balloon.envelope_volume, balloon.inert_mass, rho_a, rho_g, balloon.virtual_mass_coefficient)
     area = balloon.reference_area
     kx = lateral_drag_factor(rho_a, balloon.drag_coefficient_lateral, area, mass)
-    slip0 = wind.speed - launch.ground_speed
+    wind_speed = wind.speed if wind_speed is None else wind_speed
+    slip0 = wind_speed - launch.ground_speed
     lift = static_lift(balloon.envelope_volume, site.pressure, site.temperature, launch.envelope_temperature, site.gravity, site.gas_constant)
     weight = balloon.inert_mass * site.gravity
     aero = 0.5 * rho_a * slip0**2 * balloon.lift_coefficient * area
@@ -173,7 +177,8 @@ def closed_forms(balloon: Balloon, site: Site, wind: Wind, launch: Launch) -> di
         "static_acceleration": (lift - weight) / mass,
         "launch_acceleration": acceleration,
         "launch_condition_met": bool(acceleration > 0.0),
-        "half_time": half_time(wind.speed, kx) if wind.speed > 0 else math.inf,
+        "wind_speed": wind_speed,
+        "half_time": half_time(wind_speed, kx) if wind_speed > 0 else math.inf,
         "half_time_distance": half_time_distance(kx),
         "min_safe_envelope_temperature": min_safe_envelope_temperature(
             site.pressure, site.temperature, balloon.envelope_volume, balloon.inert_mass, site.gas_constant

@@ -135,14 +135,19 @@ def format_summary(s: dict) -> str:
     )
     zero = s["excess_lift_zero_time_s"]
     lines.append(f"  total excess lift changes sign at {zero:.1f} s" if zero is not None else "  total excess lift keeps its sign")
-    contact = s["ground_contact"]
-    if contact is None:
+    contacts = s["ground_contacts"]
+    if not contacts:
         lines.append("  ground contact: none within the horizon")
-    else:
+    for number, contact in enumerate(contacts, start=1):
         vz = contact["vertical_speed_m_s"]
         lines.append(
-            f"  GROUND CONTACT at {contact['time_s']:.1f} s, {contact['distance_m']:.0f} m ({contact['distance_m'] / FOOT:.0f} ft) "
+            f"  GROUND CONTACT {number} at {contact['time_s']:.1f} s, {contact['distance_m']:.0f} m ({contact['distance_m'] / FOOT:.0f} ft) "
             f"downwind, {vz:.2f} m/s ({vz / FOOT * 60:.0f} ft/min)"
+        )
+    if s["fuel_kg"] > 0.0 or s["max_envelope_temperature_K"] != s["envelope_temperature_K"]:
+        lines.append(
+            f"  envelope max {_c(s['max_envelope_temperature_K'])} (never exceed {_c(s['never_exceed_temperature_K'])}"
+            f"{': EXCEEDED' if s['never_exceed_exceeded'] else ''}); propane burnt {s['fuel_kg']:.2f} kg"
         )
     f = s["final"]
     lines.append(

@@ -22,10 +22,10 @@ import numpy as np
 from .analysis import closed_forms
 from .errors import SolverError
 from .model import Model, ModelOptions, build_model, model_options
-from .params import AfterContact, Method, Scenario
+from .params import AfterContact, Method, Scenario, ThermalModel
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
-__all__ = ["simulate", "step_function", "grid_function"]
+__all__ = ["simulate", "integrate", "step_function", "grid_function"]
 
 _EVENT_TIME_TOLERANCE = 1e-9  # [s]
 
@@ -55,41 +55,72 @@ def _fixed_step(model: Model, method: Method) -> ca.Function:
     return ca.Function(f"{method.value}_step", [x, u, p, h], [x_next], ["x0", "u", "p", "h"], ["xf"])
 
 
-def _cvodes(model: Model, n_steps: int, rtol: float, atol: float) -> ca.Function:
-    """cvodes over tau in [0, n_steps] of dx/dtau = h f(x, u, p); outputs at tau = 1..n."""
+def _cvodes_dae(options: ModelOptions) -> dict:
+    """dx/dtau = h f(x, u, p) with tau = t / h; the control is a parameter (constant per call)."""
+    model = build_model(options)
     x = ca.SX.sym("x", model.n_states)
     u = ca.SX.sym("u", model.n_controls)
     p = ca.SX.sym("p", model.n_parameters)
     h = ca.SX.sym("h")
-    dae = {"x": x, "u": u, "p": ca.vertcat(p, h), "ode": h * model.rhs(x, u, p)}
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 200000}
-    return ca.integrator("cvodes_grid", "cvodes", dae, 0.0, list(range(1, n_steps + 1)), opts)
+    return {"x": x, "p": ca.vertcat(p, u, h), "ode": h * model.rhs(x, u, p)}
 
 
 @functools.lru_cache(maxsize=64)
-def grid_function(options: ModelOptions, method: Method, n_steps: int, rtol: float = 1e-9, atol: float = 1e-9) -> ca.Function:
-    """Built Function ``(x0, U, p, h) -> X``: states after each of ``n_steps`` steps of length h.
+def _cvodes_grid(options: ModelOptions, n_steps: int, rtol: float, atol: float) -> ca.Function:
+    """cvodes over n_steps steps at a constant control: ``(x0, u, p, h) -> X`` (n_states x n_steps).
 
-    ``U`` is n_controls x n_steps (control held over each step), ``X`` is
-    n_states x n_steps. Tolerances apply to cvodes only.
+    A burn schedule is integrated as segments of constant control, one cvodes
+    call each, so cvodes restarts at every switch (a single multi-point cvodes
+    call with piecewise controls fails its error test at such jumps; casadi
+    issue #3189) while keeping its step size and order within a segment.
     """
     model = build_model(options)
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 200000}
+    integrator = ca.integrator(f"cvodes_{n_steps}", "cvodes", _cvodes_dae(options), 0.0, list(range(1, n_steps + 1)), opts)
+    x0, u = ca.MX.sym("x0", model.n_states), ca.MX.sym("u", model.n_controls)
+    p, h = ca.MX.sym("p", model.n_parameters), ca.MX.sym("h")
+    states = integrator(x0=x0, p=ca.vertcat(p, u, h))["xf"]
+    return ca.Function(f"cvodes_grid_{n_steps}", [x0, u, p, h], [states], ["x0", "u", "p", "h"], ["X"])
+
+
+def integrate(options: ModelOptions, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,
+              rtol: float = 1e-9, atol: float = 1e-9) -> np.ndarray:
+    """States after each step of length h: n_steps x n_states, for controls n_controls x n_steps."""
+    n_steps = controls.shape[1]
+    if method is not Method.CVODES:
+        return np.asarray(grid_function(options, method, n_steps)(x0, controls, p, h)).T
+    switches = [0] + [k for k in range(1, n_steps) if np.any(controls[:, k] != controls[:, k - 1])] + [n_steps]
+    pieces, state = [], np.asarray(x0, dtype=float)
+    for k0, k1 in zip(switches[:-1], switches[1:]):
+        piece = np.asarray(_cvodes_grid(options, k1 - k0, rtol, atol)(state, controls[:, k0], p, h)).T
+        pieces.append(piece)
+        state = piece[-1]
+    return np.vstack(pieces)
+
+
+@functools.lru_cache(maxsize=64)
+def grid_function(options: ModelOptions, method: Method, n_steps: int) -> ca.Function:
+    """Built fixed-step Function ``(x0, U, p, h) -> X``: states after each of ``n_steps`` steps.
+
+    ``U`` is n_controls x n_steps (control held over each step), ``X`` is
+    n_states x n_steps. For cvodes use :func:`integrate`.
+    """
+    model = build_model(options)
+    one_step = _fixed_step(model, method).mapaccum(n_steps)
     x0 = ca.MX.sym("x0", model.n_states)
     controls = ca.MX.sym("U", model.n_controls, n_steps)
     p = ca.MX.sym("p", model.n_parameters)
     h = ca.MX.sym("h")
-    if method is Method.CVODES:
-        states = _cvodes(model, n_steps, rtol, atol)(x0=x0, u=controls, p=ca.vertcat(p, h))["xf"]
-    else:
-        step = _fixed_step(model, method).mapaccum(n_steps)
-        states = step(x0, controls, ca.repmat(p, 1, n_steps), ca.repmat(h, 1, n_steps))
+    states = one_step(x0, controls, ca.repmat(p, 1, n_steps), ca.repmat(h, 1, n_steps))
     return ca.Function(f"{method.value}_grid_{n_steps}", [x0, controls, p, h], [states], ["x0", "U", "p", "h"], ["X"])
 
 
 @functools.lru_cache(maxsize=16)
 def step_function(options: ModelOptions, method: Method, rtol: float = 1e-9, atol: float = 1e-9) -> ca.Function:
     """Built Function ``(x0, u, p, h) -> xf``: one step of variable length h."""
-    return grid_function(options, method, 1, rtol, atol)
+    if method is Method.CVODES:
+        return _cvodes_grid(options, 1, rtol, atol)
+    return _fixed_step(build_model(options), method)
 
 
 def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray, p: np.ndarray, h: float, z_index: int):
@@ -168,17 +199,23 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     if not (math.isfinite(step) and 0.0 < step <= settings.duration):
         raise ValueError(f"step: expected a number in (0, {settings.duration:g}] s, got {step!r}")
     continues = scenario.ground.after_contact is AfterContact.CONTINUE
-    options = model_options(scenario, ground=continues)
-    model = build_model(options)
+    burner_heats = scenario.thermal.model is ThermalModel.OPEN_ENVELOPE and any(b.burners for b in scenario.burners.schedule)
+    model = build_model(model_options(scenario))
     p = model.parameters(scenario)
+    x0 = model.scenario_initial_state(scenario)
+    on_ground = scenario.launch.height <= 0.0 and scenario.launch.vertical_speed <= 0.0
+    held = on_ground and float(model.rhs(x0, scenario.burners.fraction(0.0, step), p)[model.state_index("vz")]) <= 0.0
+    # Not lifting at release, but burning: it sits on (is dragged along) the ground until the
+    # heat lifts it, which needs the ground model whatever ground.after_contact says.
+    options = model_options(scenario, ground=continues or (held and burner_heats))
+    model = build_model(options)
     n_steps = max(1, math.ceil(settings.duration / step - 1e-9))
     h = settings.duration / n_steps
     t = h * np.arange(n_steps + 1)
-    x0 = model.scenario_initial_state(scenario)
     controls = np.array([[scenario.burners.fraction(t[k], t[k + 1]) for k in range(n_steps)]])
     # Sample k carries the control of the step that starts there (the last sample repeats the last step).
     control_samples = np.vstack([controls.T, controls.T[-1:]])
-    forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch)
+    forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch, model.wind_speed(scenario.launch.height, p))
     z_index = model.state_index("z")
 
     def finish(t, states, control_samples, status, message, contacts=()):
@@ -193,24 +230,26 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
         )
 
     accel_z0 = float(model.rhs(x0, controls[:, 0], p)[model.state_index("vz")])
-    if scenario.launch.height <= 0.0 and scenario.launch.vertical_speed <= 0.0 and accel_z0 <= 0.0:
-        message = (
-            f"no lift-off: net vertical force at release {accel_z0 * forms['inertial_mass']:.0f} N <= 0 "
-            f"(launch condition, Eq. 5, not met)"
-        )
-        return finish(t[:1], x0[None, :], control_samples[:1], SimulationStatus.NO_LIFTOFF, message)
+    no_liftoff = (
+        f"no lift-off: net vertical force at release {accel_z0 * forms['inertial_mass']:.0f} N <= 0 "
+        f"(launch condition, Eq. 5, not met)"
+    )
+    if held and not burner_heats:
+        return finish(t[:1], x0[None, :], control_samples[:1], SimulationStatus.NO_LIFTOFF, no_liftoff)
 
-    grid = grid_function(options, method, n_steps, settings.rtol, settings.atol)
     try:
-        states = np.vstack([x0, np.asarray(grid(x0, controls, p, h)).T])
+        states = np.vstack([x0, integrate(options, method, x0, controls, p, h, settings.rtol, settings.atol)])
     except RuntimeError as exc:
-        raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {exc}", status="integrator_error") from exc
+        reason = next((line for line in str(exc).splitlines() if "returned" in line), str(exc).splitlines()[-1])
+        raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {reason.strip()}", status="integrator_error") from exc
 
     z = states[:, z_index]
+    if held and not np.any(z > 0.0):
+        return finish(t, states, control_samples, SimulationStatus.NO_LIFTOFF, no_liftoff + "; the burns did not lift it within the horizon")
     crossing = (z[1:] <= 0.0) & (z[:-1] > 0.0)
     # Lifted off from the ground (checked above) but below it after the first step: a hop
     # shorter than one step. (Euler's first step from rest stays at exactly z = 0: not a contact.)
-    crossing[0] |= z[0] <= 0.0 and z[1] < 0.0
+    crossing[0] |= (not held) and z[0] <= 0.0 and z[1] < 0.0
     steps_with_contact = np.nonzero(crossing)[0]
     if steps_with_contact.size == 0:
         return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")

@@ -1,8 +1,7 @@
-"""Every example in problems/ loads and runs (short horizon), so examples never go stale."""
+"""Every example in problems/ loads and runs (whole horizon: a launch takes milliseconds), so examples never go stale."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 
@@ -20,8 +19,7 @@ def test_there_are_examples():
 @pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])
 def test_example_runs(path):
     scenario = launchopt.load_scenario(path)
-    short = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=5.0))
-    trajectory = launchopt.simulate(short)
+    trajectory = launchopt.simulate(scenario)
     summary = trajectory.summary()
     assert summary["scenario"] == scenario.name
     assert all(math.isfinite(v) for v in trajectory.states.ravel())
