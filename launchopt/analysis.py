@@ -178,8 +178,9 @@ def closed_forms(balloon: Balloon, site: Site, wind: Wind, launch: Launch, wind_
         "launch_acceleration": acceleration,
         "launch_condition_met": bool(acceleration > 0.0),
         "wind_speed": wind_speed,
-        "half_time": half_time(wind_speed, kx) if wind_speed > 0 else math.inf,
-        "half_time_distance": half_time_distance(kx),
+        # No wind or no lateral drag: the balloon never reaches half the wind speed.
+        "half_time": half_time(wind_speed, kx) if wind_speed * kx > 0 else math.inf,
+        "half_time_distance": half_time_distance(kx) if kx > 0 else math.inf,
         "min_safe_envelope_temperature": min_safe_envelope_temperature(
             site.pressure, site.temperature, balloon.envelope_volume, balloon.inert_mass, site.gas_constant
         ),

@@ -1,0 +1,3 @@
+# breaks: an empty file
+# expect-key: 
+# expect: the file is empty
