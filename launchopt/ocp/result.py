@@ -1,0 +1,228 @@
+"""Results of the optimal-control tasks: statuses, the collocation trajectory, the result.
+
+An :class:`OptimizationResult` is ``success`` only when Ipopt converged *and*
+the re-simulation of its optimum (:mod:`launchopt.ocp.verify`) clears every
+constraint within the stated tolerance. An infeasible problem is a result
+with ``success=False``, never an exception.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from ..obstacles import ClearanceRequirement
+from ..trajectory import Trajectory
+from .verify import Verification
+
+__all__ = ["Task", "OptimizationStatus", "status_from_ipopt", "CollocationTrajectory", "OptimizationResult"]
+
+
+class Task(str, Enum):
+    """What is optimised."""
+
+    MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"  #: least envelope temperature at release
+    MIN_FUEL = "min_fuel"  #: least propane after release (burner model; not built yet)
+
+
+class OptimizationStatus(str, Enum):
+    """Outcome of an optimisation, Ipopt's raw status folded into a few cases."""
+
+    SUCCESS = "success"  #: Ipopt converged and the re-simulation clears everything
+    ACCEPTABLE = "acceptable"  #: Ipopt stopped at its "acceptable" tolerances; re-simulation clears everything
+    INFEASIBLE = "infeasible"  #: no decision meets the constraints (Ipopt's verdict or the diagnosis)
+    ITERATION_LIMIT = "iteration_limit"  #: Ipopt ran out of iterations or time
+    RESTORATION_FAILED = "restoration_failed"  #: Ipopt's feasibility restoration failed
+    INVALID_NUMBER = "invalid_number"  #: NaN or inf in the functions or the solution
+    SOLVER_ERROR = "solver_error"  #: any other failure of Ipopt
+    VERIFICATION_FAILED = "verification_failed"  #: Ipopt converged but the re-simulation violates a constraint
+
+    @property
+    def is_success(self) -> bool:
+        return self in (OptimizationStatus.SUCCESS, OptimizationStatus.ACCEPTABLE)
+
+
+_IPOPT_STATUS = {
+    "Solve_Succeeded": OptimizationStatus.SUCCESS,
+    "Solved_To_Acceptable_Level": OptimizationStatus.ACCEPTABLE,
+    "Infeasible_Problem_Detected": OptimizationStatus.INFEASIBLE,
+    "Maximum_Iterations_Exceeded": OptimizationStatus.ITERATION_LIMIT,
+    "Maximum_CpuTime_Exceeded": OptimizationStatus.ITERATION_LIMIT,
+    "Maximum_WallTime_Exceeded": OptimizationStatus.ITERATION_LIMIT,
+    "Restoration_Failed": OptimizationStatus.RESTORATION_FAILED,
+    "Invalid_Number_Detected": OptimizationStatus.INVALID_NUMBER,
+}
+
+
+def status_from_ipopt(return_status: str) -> OptimizationStatus:
+    """Fold Ipopt's ``return_status`` into an :class:`OptimizationStatus` (others: SOLVER_ERROR)."""
+    return _IPOPT_STATUS.get(return_status, OptimizationStatus.SOLVER_ERROR)
+
+
+def _readonly(array) -> np.ndarray:
+    array = np.array(array)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class CollocationTrajectory:
+    """The NLP's trajectory at its nodes and collocation points, sorted in time, SI.
+
+    ``states[k]`` and ``controls[k]`` belong to ``t[k]``; ``is_node[k]`` tells
+    an interval boundary from a collocation point.
+    """
+
+    t: np.ndarray
+    states: np.ndarray
+    controls: np.ndarray
+    is_node: np.ndarray
+    state_names: tuple[str, ...]
+    control_names: tuple[str, ...]
+    phase_boundaries: tuple[float, ...] = ()  #: times of the phase boundaries (obstacle edges crossed) [s]
+
+    def __post_init__(self):
+        for name in ("t", "states", "controls", "is_node"):
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
+
+    def state(self, name: str) -> np.ndarray:
+        """Samples of the state ``name``. [SI]"""
+        return self.states[:, self.state_names.index(name)]
+
+    def control(self, name: str) -> np.ndarray:
+        """Samples of the control ``name``. [-]"""
+        return self.controls[:, self.control_names.index(name)]
+
+
+def _finite_or_none(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(value) else float(value)
+
+
+@dataclass(frozen=True)
+class OptimizationResult:
+    """Outcome of one optimal-control task.
+
+    Attributes
+    ----------
+    task : Task
+        What was optimised.
+    success : bool
+        Ipopt converged and the verification passed.
+    status : OptimizationStatus
+        The outcome in a few cases.
+    solver_status : str
+        Ipopt's raw ``return_status``.
+    message : str
+        One plain-words sentence (or two) with the numbers.
+    objective : float
+        The optimised quantity in SI (the release temperature [K] for
+        MIN_LAUNCH_TEMPERATURE); NaN when the solver returned none.
+    launch_temperature : float
+        Envelope temperature at release of the solver's last iterate. [K]
+    max_envelope_temperature : float
+        Never-exceed envelope temperature used as a constraint. [K]
+    clearance : ClearanceRequirement
+        Obstacles and margin.
+    collocation : CollocationTrajectory or None
+        The NLP's trajectory.
+    iterations : int
+        Ipopt iterations.
+    solve_time : float
+        Wall-clock time of the Ipopt call (building excluded). [s]
+    build_time : float
+        Wall-clock time spent building the solver; 0 when it came from the cache. [s]
+    verification : Verification or None
+        Re-simulation of the optimum; None when Ipopt returned nothing usable.
+    diagnosis : Verification or None
+        For an unsuccessful solve, the re-simulation at the never-exceed
+        temperature (the best the frozen-temperature balloon can do).
+    intervals : tuple of int
+        Collocation intervals per phase.
+    """
+
+    task: Task
+    success: bool
+    status: OptimizationStatus
+    solver_status: str
+    message: str
+    objective: float
+    launch_temperature: float
+    max_envelope_temperature: float
+    clearance: ClearanceRequirement
+    collocation: CollocationTrajectory | None
+    iterations: int
+    solve_time: float
+    build_time: float = 0.0
+    verification: Verification | None = None
+    diagnosis: Verification | None = None
+    intervals: tuple[int, ...] = ()
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def trajectory(self) -> Trajectory | None:
+        """The verified re-simulation of the optimum (launchopt.simulate), if any."""
+        return None if self.verification is None else self.verification.trajectory
+
+    @property
+    def fuel(self) -> float | None:
+        """Propane burnt over the horizon in the re-simulation (0 without burners). [kg]"""
+        trajectory = self.trajectory
+        if trajectory is None or "fuel_mass" not in trajectory.state_names:
+            return None
+        return _finite_or_none(float(trajectory.state("fuel_mass")[-1]))
+
+    def summary(self) -> dict[str, Any]:
+        """The figures of the result as a JSON-ready dict (SI; keys carry units).
+
+        ``obstacles[i].achieved_m`` is the re-simulated least height over the
+        obstacle; for an unsuccessful solve it is the height reached at the
+        never-exceed temperature (the ``diagnosis`` flight). None: not reached
+        within the horizon.
+        """
+        checks = self.verification if self.verification is not None else self.diagnosis
+        obstacles = []
+        for obstacle, required in zip(self.clearance.obstacles, self.clearance.required_heights()):
+            check = None if checks is None else checks.check(obstacle.name)
+            obstacles.append({
+                "name": obstacle.name,
+                "distance_m": obstacle.distance,
+                "width_m": obstacle.width,
+                "height_m": obstacle.height,
+                "required_m": required,
+                "achieved_m": None if check is None else _finite_or_none(check.achieved),
+            })
+        verification = None
+        if self.verification is not None:
+            verification = {
+                "clears": self.verification.clears,
+                "max_violation_m": _finite_or_none(self.verification.max_violation),
+                "temperature_violation_K": _finite_or_none(self.verification.temperature_violation),
+                "tolerance_m": self.verification.tolerance,
+            }
+        return {
+            "task": self.task.value,
+            "success": self.success,
+            "status": self.status.value,
+            "solver_status": self.solver_status,
+            "message": self.message,
+            "iterations": self.iterations,
+            "solve_time_s": self.solve_time,
+            "min_launch_temperature_K": _finite_or_none(self.objective) if self.task is Task.MIN_LAUNCH_TEMPERATURE else None,
+            "max_envelope_temperature_K": self.max_envelope_temperature,
+            "clearance_margin_m": self.clearance.margin,
+            "intervals": sum(self.intervals),
+            "fuel_kg": self.fuel,
+            "burn_plan": [],  # no burns: burners are not part of this task yet
+            "burn_plan_fuel_kg": None if self.fuel is None else 0.0,
+            "verification": verification,
+            "diagnosis": None if self.diagnosis is None else {
+                "envelope_temperature_K": self.max_envelope_temperature,
+                "clears": self.diagnosis.clears,
+                "max_violation_m": _finite_or_none(self.diagnosis.max_violation),
+            },
+            "obstacles": obstacles,
+        }

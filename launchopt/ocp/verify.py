@@ -1,0 +1,280 @@
+"""Verification: re-simulate a launch and check every constraint on a fine grid.
+
+The collocation NLP enforces its constraints only at its nodes and
+collocation points, on polynomials. The judge is the integrator:
+:func:`verify_launch` re-simulates with :func:`launchopt.simulate` (cvodes,
+rtol = atol = 1e-10 and a 0.01 s output step by default) and checks, on every
+sample,
+
+- the ground: z >= 0 over the whole horizon after release;
+- each obstacle: z >= height + margin wherever x is over its span (a line
+  obstacle at the instant x crosses it, interpolated between samples);
+- the envelope: T_g <= the never-exceed temperature.
+
+The re-simulation stops at the first ground contact (``ground.after_contact``
+is set to ``stop``: the penalty ground model would make the balloon bounce).
+The flight the NLP describes does not stop (its ODE has no ground), so after
+a contact the check goes on with the same model integrated past the ground
+(:func:`launchopt.ocp.flight.free_flight`): the depth below ground is then
+the violation, in metres, and obstacles further on are still checked.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from enum import Enum
+
+import numpy as np
+
+from ..errors import SolverError
+from ..model import model_options, build_model
+from ..obstacles import ClearanceRequirement, achieved_clearance
+from ..params import AfterContact, Scenario
+from ..simulate import simulate
+from ..trajectory import SimulationStatus, Trajectory
+from .flight import free_flight
+
+__all__ = ["CheckKind", "ConstraintCheck", "Verification", "verify_launch", "HEIGHT_TOLERANCE", "TEMPERATURE_TOLERANCE"]
+
+#: Default tolerance on every height constraint in the re-simulation: 1 cm, two orders of magnitude
+#: below what a pilot can judge and far above the collocation error of a converged optimum. [m]
+HEIGHT_TOLERANCE = 0.01
+#: Default tolerance on the never-exceed temperature (Ipopt may relax bounds by ~1e-8 relative). [K]
+TEMPERATURE_TOLERANCE = 1e-3
+
+
+class CheckKind(str, Enum):
+    """Which constraint a check is."""
+
+    GROUND = "ground"
+    OBSTACLE = "obstacle"
+    TEMPERATURE = "temperature"
+
+
+@dataclass(frozen=True)
+class ConstraintCheck:
+    """One constraint measured on the re-simulated flight.
+
+    Attributes
+    ----------
+    name : str
+        ``"ground"``, the obstacle's name, or ``"envelope temperature"``.
+    kind : CheckKind
+        What it is.
+    required : float
+        Least height [m] (ground, obstacles) or highest temperature [K].
+    achieved : float or None
+        Least height over the span [m] (for the ground: while descending, or
+        the lowest point if below ground), or the highest temperature [K];
+        None when the flight never reaches the obstacle within the horizon
+        (for the ground: never descends).
+    violation : float
+        How far ``achieved`` is on the wrong side of ``required`` (0 if on
+        the right side; inf if the flight is not finite). [m] or [K]
+    passed : bool
+        ``violation`` within the tolerance.
+    where : str
+        Where it applies, in words (e.g. ``"at 150 m"``).
+    """
+
+    name: str
+    kind: CheckKind
+    required: float
+    achieved: float | None
+    violation: float
+    passed: bool
+    where: str = ""
+
+    @property
+    def slack(self) -> float:
+        """achieved - required for heights, required - achieved for temperature (inf if not reached)."""
+        if self.achieved is None:
+            return math.inf
+        return self.required - self.achieved if self.kind is CheckKind.TEMPERATURE else self.achieved - self.required
+
+    def describe(self) -> str:
+        """The check in plain words, with its numbers."""
+        if self.kind is CheckKind.TEMPERATURE:
+            return f"envelope temperature reaches {self.achieved:.2f} K for at most {self.required:.2f} K"
+        if self.kind is CheckKind.GROUND and self.achieved is None:
+            return "ground: the balloon never descends after release"
+        if self.achieved is None:
+            return f"{self.name} {self.where}: not reached within the horizon"
+        if self.kind is CheckKind.GROUND:
+            if self.achieved < 0.0:
+                return f"ground: the flight goes {-self.achieved:.2g} m below the ground"
+            return f"ground: lowest height while descending {self.achieved:.3f} m (slack {self.slack:+.1e} m)"
+        return (
+            f"{self.name} {self.where} needs {self.required:.2f} m; the flight is at {self.achieved:.2f} m there "
+            f"(slack {self.slack:+.1e} m)"
+        )
+
+
+@dataclass(frozen=True)
+class Verification:
+    """Result of re-simulating a launch against its constraints.
+
+    Attributes
+    ----------
+    clears : bool
+        Every check passed within its tolerance.
+    max_violation : float
+        Worst height violation over the ground and the obstacles, 0 when none. [m]
+    temperature_violation : float
+        Excess of the envelope temperature over the never-exceed value, 0 when none. [K]
+    tolerance : float
+        Height tolerance applied. [m]
+    temperature_tolerance : float
+        Temperature tolerance applied. [K]
+    checks : tuple of ConstraintCheck
+        Ground, then obstacles in order, then temperature.
+    trajectory : Trajectory or None
+        The re-simulation by :func:`launchopt.simulate` (None if it failed).
+    t, x, z : numpy.ndarray
+        The judged samples over the whole horizon (the simulation, continued
+        past a ground contact). [s], [m], [m]
+    continued_from : float or None
+        Time the simulation stopped at a ground contact and the ground-free
+        continuation began. [s]
+    message : str
+        Plain-words verdict.
+    """
+
+    clears: bool
+    max_violation: float
+    temperature_violation: float
+    tolerance: float
+    temperature_tolerance: float
+    checks: tuple[ConstraintCheck, ...]
+    trajectory: Trajectory | None
+    t: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    continued_from: float | None
+    message: str
+
+    def check(self, name: str) -> ConstraintCheck | None:
+        """The check named ``name`` (an obstacle's name, ``"ground"``), or None."""
+        return next((c for c in self.checks if c.name == name), None)
+
+    @property
+    def failures(self) -> tuple[ConstraintCheck, ...]:
+        return tuple(c for c in self.checks if not c.passed)
+
+    @property
+    def tightest(self) -> ConstraintCheck | None:
+        """The height check with the least slack (the active one at an optimum)."""
+        heights = [c for c in self.checks if c.kind is not CheckKind.TEMPERATURE and c.achieved is not None]
+        return min(heights, key=lambda c: c.slack) if heights else None
+
+
+def _judge_flight(scenario: Scenario, step: float, rtol: float, atol: float):
+    """Simulate with launchopt.simulate, stopping at ground contact; continue from there without the ground."""
+    settings = scenario.simulation
+    judged = replace(
+        scenario,
+        simulation=replace(settings, step=min(step, settings.duration), rtol=rtol, atol=atol),
+        ground=replace(scenario.ground, after_contact=AfterContact.STOP),
+    )
+    trajectory = simulate(judged)
+    t, states = trajectory.t, trajectory.states
+    continued_from = None
+    remaining = settings.duration - float(t[-1])
+    if trajectory.status is not SimulationStatus.COMPLETED and remaining > 1e-9:
+        options = model_options(scenario)  # no ground model: the NLP's ODE
+        p = build_model(options).parameters(scenario)
+        n_steps = max(1, math.ceil(remaining / step - 1e-9))
+        edges = float(t[-1]) + remaining * np.arange(n_steps + 1) / n_steps
+        burner = [[scenario.burners.fraction(a, b) for a, b in zip(edges[:-1], edges[1:])]]
+        t_more, states_more = free_flight(options, p, states[-1], remaining, step, controls=np.array(burner), rtol=rtol, atol=atol)
+        continued_from = float(t[-1])
+        t = np.concatenate([t, t[-1] + t_more[1:]])
+        states = np.vstack([states, states_more[1:]])
+    return trajectory, t, states, continued_from
+
+
+def _ground_check(z: np.ndarray, vz: np.ndarray, tolerance: float, finite: bool) -> ConstraintCheck:
+    """z >= 0 after release. The violation counts every sample after release; the reported
+    height (the constraint's slack) is the lowest point while descending, because right after a
+    release from the ground z is ~0 by definition and that says nothing about coming back down."""
+    after = slice(1, None) if len(z) > 1 else slice(0, None)
+    lowest = float(np.min(z[after]))
+    descending = vz[after] < 0.0
+    achieved = lowest if lowest < 0.0 else (float(np.min(z[after][descending])) if np.any(descending) else None)
+    violation = max(0.0, -lowest) if finite else math.inf
+    return ConstraintCheck("ground", CheckKind.GROUND, 0.0, achieved, violation, violation <= tolerance, "after release")
+
+
+def verify_launch(
+    scenario: Scenario,
+    clearance: ClearanceRequirement,
+    max_envelope_temperature: float,
+    *,
+    tolerance: float = HEIGHT_TOLERANCE,
+    temperature_tolerance: float = TEMPERATURE_TOLERANCE,
+    step: float = 0.01,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+) -> Verification:
+    """Re-simulate ``scenario`` and check the ground, the obstacles and the envelope temperature.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The launch to check (e.g. with the optimal release temperature). Its
+        ``simulation.duration`` is the horizon.
+    clearance : ClearanceRequirement
+        Obstacles and margin.
+    max_envelope_temperature : float
+        Never-exceed envelope temperature. [K]
+    tolerance : float
+        Allowed height violation. [m]
+    temperature_tolerance : float
+        Allowed temperature violation. [K]
+    step : float
+        Output step of the re-simulation; constraints are checked on it. [s]
+    rtol, atol : float
+        cvodes tolerances of the re-simulation. [-]
+
+    Returns
+    -------
+    Verification
+        Never raises for a failed integration: that is a failed verification.
+    """
+    empty = np.zeros(0)
+    try:
+        trajectory, t, states, continued_from = _judge_flight(scenario, step, rtol, atol)
+    except SolverError as exc:
+        return Verification(False, math.inf, math.inf, tolerance, temperature_tolerance, (), None, empty, empty, empty, None,
+                            f"re-simulation failed: {exc}")
+    names = trajectory.state_names
+    x, z, tg = (states[:, names.index(n)] for n in ("x", "z", "Tg"))
+    finite = bool(np.all(np.isfinite(states)))
+
+    def height_check(name, kind, required, achieved, where):
+        if not finite:
+            return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)
+        violation = 0.0 if achieved is None else max(0.0, required - achieved)
+        return ConstraintCheck(name, kind, required, achieved, violation, violation <= tolerance, where)
+
+    checks = [_ground_check(z, states[:, names.index("vz")], tolerance, finite)]
+    for obstacle, required in zip(clearance.obstacles, clearance.required_heights()):
+        where = f"at {obstacle.distance:g} m" if obstacle.is_line else f"at {obstacle.distance:g}-{obstacle.far_edge:g} m"
+        checks.append(height_check(obstacle.name, CheckKind.OBSTACLE, required, achieved_clearance(obstacle, x, z), where))
+    hottest = float(np.max(tg))
+    temperature_violation = max(0.0, hottest - max_envelope_temperature) if finite else math.inf
+    checks.append(ConstraintCheck("envelope temperature", CheckKind.TEMPERATURE, max_envelope_temperature, hottest,
+                                  temperature_violation, temperature_violation <= temperature_tolerance))
+    max_violation = max(c.violation for c in checks if c.kind is not CheckKind.TEMPERATURE)
+    clears = all(c.passed for c in checks)
+    if clears:
+        approached = [c for c in checks if c.kind is not CheckKind.TEMPERATURE and c.achieved is not None]
+        tight = min(approached, key=lambda c: c.slack).describe() if approached else "none approached"
+        message = f"re-simulation clears every constraint (worst violation {max_violation:.1e} m); tightest: {tight}"
+    else:
+        message = "re-simulation violates: " + "; ".join(c.describe() for c in checks if not c.passed)
+    if continued_from is not None:
+        message += f" (ground contact at {continued_from:.2f} s, checked on past the ground)"
+    return Verification(clears, max_violation, temperature_violation, tolerance, temperature_tolerance, tuple(checks),
+                        trajectory, t, x, z, continued_from, message)
