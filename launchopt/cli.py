@@ -1,4 +1,4 @@
-"""Command line: ``launchopt simulate FILE --out DIR``.
+"""Command line: ``launchopt simulate FILE --out DIR``, ``launchopt optimize FILE --out DIR``.
 
 Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
 optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
@@ -57,6 +57,22 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
     sim.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     sim.add_argument("--quiet", action="store_true", help="print nothing on success")
+    opt = commands.add_parser(
+        "optimize",
+        help="minimum launch temperature or minimum-fuel burns that clear the obstacles, verified by re-simulation",
+        description="Solve the scenario's optimize: task (min_launch_temperature | min_fuel) by direct collocation "
+        "and Ipopt, then re-simulate the optimum and check every constraint. Writes DIR/summary.json, "
+        "DIR/trajectory.csv (the verified re-simulation), DIR/plan_trajectory.png (obstacles to scale) and "
+        "DIR/plan_thermal.png. Exit 0 when feasible and verified, 1 when solved but infeasible or unverified.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    opt.add_argument("file", metavar="FILE", help="scenario YAML file with obstacles: and optimize:")
+    opt.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
+    opt.add_argument("--task", choices=["min_launch_temperature", "min_fuel"], help="override optimize.task")
+    opt.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
+    opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    opt.add_argument("--quiet", action="store_true", help="print nothing on success")
     return parser
 
 
@@ -68,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
     try:
-        return _simulate(args)
+        return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
     except ScenarioError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -105,6 +121,52 @@ def _simulate(args: argparse.Namespace) -> int:
         print(format_summary(summary))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
     return EXIT_OK
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    from .optimize import optimize
+    from .output import output_directory, write_summary, write_trajectory_csv
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.file)
+    result = optimize(scenario, task=args.task)
+    summary = result.summary()
+    with output_directory(args.out, force=args.force) as staging:
+        write_summary(summary, staging / "summary.json")
+        trajectory = result.trajectory
+        if trajectory is not None:
+            write_trajectory_csv(trajectory, staging / "trajectory.csv")
+            if not args.no_plots:
+                from .plots import write_plan_figures
+
+                write_plan_figures(trajectory, staging, scenario.obstacles, scenario.clearance.margin, result.max_envelope_temperature)
+        written = sorted(p.name for p in staging.iterdir())
+    if not args.quiet:
+        print(format_optimization(summary))
+        print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
+    if summary["success"]:
+        return EXIT_OK
+    if summary["status"] in ("infeasible", "verification_failed"):
+        return EXIT_NOT_SUCCESSFUL
+    return EXIT_FAILURE
+
+
+def format_optimization(s: dict) -> str:
+    """A short human summary of an optimisation result."""
+    verdict = "FEASIBLE, verified" if s["success"] else f"NOT SUCCESSFUL ({s['status']})"
+    lines = [f"{s['task']}: {verdict}  [Ipopt: {s['solver_status']}, {s['iterations']} iterations]", f"  {s['message']}"]
+    if s.get("min_launch_temperature_K") is not None:
+        lines.append(f"  minimum launch temperature {_c(s['min_launch_temperature_K'])}")
+    if s.get("fuel_kg") is not None:
+        lines.append(f"  propane {s['fuel_kg']:.2f} kg")
+    for obstacle in s.get("obstacles", []):
+        achieved = obstacle["achieved_m"]
+        reached = "not reached within the horizon" if achieved is None else f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
+        lines.append(f"  {obstacle['name']} at {obstacle['distance_m']:.0f} m: needs {obstacle['required_m']:.1f} m, flies {reached}")
+    verification = s.get("verification")
+    if verification is not None:
+        lines.append(f"  re-simulation: {'clears everything' if verification['clears'] else 'VIOLATES a constraint'}, worst violation {verification['max_violation_m']:.3g} m")
+    return "\n".join(lines)
 
 
 def _c(kelvin: float) -> str:

@@ -15,6 +15,8 @@ from enum import Enum
 from .atmosphere import air_density, density_altitude, pressure_altitude
 from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
 from .errors import ParameterError
+from .obstacles import ClearanceRequirement, Obstacle
+from .settings import OptimizeSettings
 
 __all__ = [
     "Balloon",
@@ -402,10 +404,19 @@ class Scenario:
     burners: Burners = field(default_factory=Burners)
     distortion: Distortion = field(default_factory=Distortion)
     ground: Ground = field(default_factory=Ground)
+    obstacles: tuple[Obstacle, ...] = ()
+    optimize: OptimizeSettings | None = None  #: the ``optimize:`` block, if any
     name: str = "unnamed scenario"
     source: str | None = None  #: File the scenario was read from, if any.
 
+    @property
+    def clearance(self) -> ClearanceRequirement:
+        """The obstacles with the optimisation's clearance margin (0 without an optimize block)."""
+        margin = self.optimize.clearance_margin if self.optimize is not None else 0.0
+        return ClearanceRequirement(tuple(self.obstacles), margin)
+
     def __post_init__(self):
+        self.clearance  # noqa: B018 - validates: sorted, not overlapping, distinct names
         for burn in self.burners.schedule:
             if burn.end > self.simulation.duration + 1e-9:
                 raise ParameterError(

@@ -19,9 +19,21 @@ from matplotlib.figure import Figure
 from . import analysis
 from .trajectory import Trajectory
 
-__all__ = ["plot_speeds", "plot_trajectory", "plot_forces", "no_drag_curves", "write_figures", "FIGURE_NAMES"]
+__all__ = [
+    "plot_speeds",
+    "plot_trajectory",
+    "plot_forces",
+    "plot_clearance",
+    "plot_thermal",
+    "no_drag_curves",
+    "write_figures",
+    "write_plan_figures",
+    "FIGURE_NAMES",
+    "PLAN_FIGURE_NAMES",
+]
 
 FIGURE_NAMES = ("fig2_speeds.png", "fig3_trajectory.png", "fig4_forces.png")
+PLAN_FIGURE_NAMES = ("plan_trajectory.png", "plan_thermal.png")
 _COMPARISON_STYLES = ("--", ":", "-.")
 
 
@@ -152,4 +164,65 @@ def write_figures(trajectory: Trajectory, directory: str | Path, comparisons: Se
         path = directory / name
         _save_atomic(figure, path)
         paths.append(path)
+    return paths
+
+
+def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax: Axes | None = None, title: str = "") -> Axes:
+    """Height over downwind distance with the obstacles drawn to scale (margin dashed)."""
+    from matplotlib.patches import Rectangle
+
+    ax = _axes(ax)
+    ax.plot(trajectory.x, trajectory.z, color="tab:green", label="height (verified re-simulation)")
+    for obstacle in obstacles:
+        if obstacle.width > 0.0:
+            ax.add_patch(Rectangle((obstacle.distance, 0.0), obstacle.width, obstacle.height, color="tab:brown", alpha=0.5))
+        else:
+            ax.plot([obstacle.distance] * 2, [0.0, obstacle.height], color="tab:brown", linewidth=3)
+        if obstacle.width > 0.0:
+            ax.plot([obstacle.distance, obstacle.distance + obstacle.width], [obstacle.height + margin] * 2, color="tab:red", linestyle="--")
+        else:  # a line: mark the required height on it
+            ax.plot([obstacle.distance], [obstacle.height + margin], color="tab:red", marker="_", markersize=24, markeredgewidth=2)
+        ax.annotate(obstacle.name, (obstacle.distance, obstacle.height), textcoords="offset points", xytext=(3, 3), fontsize="small")
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    top = max([float(np.max(trajectory.z))] + [o.height + margin for o in obstacles])
+    ax.set_ylim(min(0.0, float(np.min(trajectory.z))) - 0.5, 1.15 * top + 0.5)
+    ax.set_xlabel("downwind distance [m]")
+    ax.set_ylabel("height above ground [m]")
+    ax.plot([], [], color="tab:red", linestyle="--", label=f"required height (margin {margin:g} m)")
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or f"{trajectory.scenario.name}: clearance")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_thermal(trajectory: Trajectory, never_exceed: float | None = None, ax: Axes | None = None) -> Axes:
+    """Envelope temperature (left, degC) and burner fraction (right) over time."""
+    ax = _axes(ax)
+    ax.plot(trajectory.t, trajectory.Tg - 273.15, color="tab:red", label="envelope temperature")
+    if never_exceed is not None:
+        ax.axhline(never_exceed - 273.15, color="tab:red", linestyle="--", label="never-exceed")
+    ax.set_xlabel("time since release [s]")
+    ax.set_ylabel("envelope temperature [degC]")
+    right = ax.twinx()
+    right.step(trajectory.t, trajectory.burner_fraction, where="post", color="tab:orange", label="burner fraction")
+    right.set_ylim(-0.05, 1.05)
+    right.set_ylabel("burner fraction of installed power [-]")
+    _merge_legends(ax, right)
+    ax.set_title(f"{trajectory.scenario.name}: envelope and burner")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=(), margin: float = 0.0, never_exceed: float | None = None) -> list[Path]:
+    """Write the optimisation figures (clearance to scale; envelope and burner) as PNG."""
+    directory = Path(directory)
+    paths = []
+    for name, paint in zip(
+        PLAN_FIGURE_NAMES,
+        (lambda ax: plot_clearance(trajectory, obstacles, margin, ax), lambda ax: plot_thermal(trajectory, never_exceed, ax)),
+    ):
+        figure = Figure(figsize=(9.0, 5.5), layout="constrained")
+        paint(figure.add_subplot())
+        _save_atomic(figure, directory / name)
+        paths.append(directory / name)
     return paths

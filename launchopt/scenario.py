@@ -9,15 +9,12 @@ aliases are refused.
 
 from __future__ import annotations
 
-import difflib
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-import yaml
-
-from .atmosphere import isa_pressure, isa_temperature
+from .atmosphere import isa_pressure, isa_temperature, pressure_altitude
 from .errors import ParameterError, ScenarioError
+from .obstacles import Obstacle
 from .params import (
     AfterContact,
     Balloon,
@@ -35,154 +32,12 @@ from .params import (
     Wind,
     WindProfile,
 )
+from .schema import BURN_SCHEMA, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, check_keys
+from .settings import OptimizeSettings, OptimizeTask
 from .units import to_si
+from .yamlio import read_yaml
 
-__all__ = ["load_scenario", "scenario_from_dict", "SCHEMA"]
-
-_MAX_FILE_BYTES = 1_000_000
-
-
-@dataclass(frozen=True)
-class Key:
-    """One scenario key: its SI unit ("" dimensionless), whether required, valid choices."""
-
-    unit: str | None = ""
-    required: bool = False
-    choices: tuple[str, ...] = ()
-    text: bool = False
-    integer: bool = False
-    profiles: tuple[str, ...] = ()  #: wind keys: the profiles that use the key
-
-
-def _q(unit: str, required: bool = False, profiles: tuple[str, ...] = ()) -> Key:
-    return Key(unit=unit, required=required, profiles=profiles)
-
-
-_BURN_SCHEMA = {"start": _q("s", True), "end": _q("s", True), "burners": Key(integer=True)}
-
-
-SCHEMA: dict[str, Any] = {
-    "name": Key(text=True),
-    "balloon": {
-        "envelope_volume": _q("m^3", True),
-        "inert_mass": _q("kg", True),
-        "envelope_diameter": _q("m", True),
-        "lift_coefficient": _q("", True),
-        "drag_coefficient_lateral": _q("", True),
-        "drag_coefficient_vertical": _q("", True),
-        "virtual_mass_coefficient": _q("", True),
-    },
-    "site": {
-        "pressure": _q("Pa"),
-        "pressure_altitude": _q("m"),
-        "temperature": _q("K"),
-        "gravity": _q("m/s^2"),
-    },
-    "wind": {
-        "profile": Key(choices=tuple(p.value for p in WindProfile)),
-        "speed": _q("m/s", True),
-        "height_offset": _q("m"),
-        "gradient": _q("1/s", profiles=("linear",)),
-        "reference_height": _q("m", profiles=("power_law",)),
-        "exponent": _q("", profiles=("power_law",)),
-        "min_height": _q("m", profiles=("power_law",)),
-        "shelter_height": _q("m", profiles=("shelter",)),
-        "sheltered_speed": _q("m/s", profiles=("shelter",)),
-        "transition_width": _q("m", profiles=("shelter",)),
-    },
-    "thermal": {
-        "model": Key(choices=tuple(m.value for m in ThermalModel)),
-        "heat_loss_coefficient": _q("W/(m^2*K)"),
-        "envelope_area": _q("m^2"),
-        "emissivity": _q(""),
-        "specific_heat": _q("J/(kg*K)"),
-        "never_exceed_temperature": _q("K"),
-    },
-    "burners": {
-        "count": Key(integer=True),
-        "power": _q("W"),
-        "efficiency": _q(""),
-        "fuel_heating_value": _q("J/kg"),
-        "schedule": Key(unit=None),
-    },
-    "distortion": {
-        "volume_loss_per_slip": _q("s/m"),
-        "lateral_drag_per_slip": _q("s/m"),
-        "vertical_drag_per_slip": _q("s/m"),
-        "lift_per_slip": _q("s/m"),
-        "heat_loss_per_slip": _q("J/(m^3*K)"),
-    },
-    "ground": {
-        "after_contact": Key(choices=tuple(a.value for a in AfterContact)),
-        "natural_frequency": _q("Hz"),
-        "damping_ratio": _q(""),
-        "friction_coefficient": _q(""),
-    },
-    "launch": {
-        "envelope_temperature": _q("K", True),
-        "height": _q("m"),
-        "vertical_speed": _q("m/s"),
-        "ground_speed": _q("m/s"),
-        "distance": _q("m"),
-    },
-    "simulation": {
-        "duration": _q("s"),
-        "method": Key(choices=tuple(m.value for m in Method)),
-        "step": _q("s"),
-        "rtol": _q(""),
-        "atol": _q(""),
-    },
-}
-_REQUIRED_SECTIONS = ("balloon", "site", "wind", "launch")
-
-
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys and aliases (no alias bombs)."""
-
-    def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise yaml.composer.ComposerError(None, None, "aliases (*name) are not allowed in scenario files", event.start_mark)
-        return super().compose_node(parent, index)
-
-    def construct_mapping(self, node, deep=False):
-        seen: dict[Any, int] = {}
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key!r} (first at line {seen[key] + 1})", key_node.start_mark
-                )
-            seen[key] = key_node.start_mark.line
-        return super().construct_mapping(node, deep=deep)
-
-
-def read_yaml(path: str | Path) -> Any:
-    """Read a YAML file safely; every failure is a ScenarioError naming the file."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise ScenarioError("file not found", path) from None
-    except IsADirectoryError:
-        raise ScenarioError("expected a YAML file, got a directory", path) from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read the file: {exc.strerror}", path) from exc
-    if len(data) > _MAX_FILE_BYTES:
-        raise ScenarioError(f"expected a scenario file under {_MAX_FILE_BYTES} bytes, got {len(data)} bytes", path)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"expected UTF-8 text, got byte 0x{data[exc.start]:02x} at offset {exc.start}", path) from None
-    try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise ScenarioError(f"YAML syntax error{where}: {problem}", path) from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"YAML error: {exc}", path) from None
+__all__ = ["load_scenario", "scenario_from_dict", "read_yaml", "SCHEMA"]
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -202,20 +57,6 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_dict(data, source=str(path), default_name=Path(path).stem)
 
 
-def _check_keys(section: Mapping, schema: Mapping, prefix: str, source: str | None) -> None:
-    for key in section:
-        if not isinstance(key, str):
-            raise ScenarioError(f"expected text keys, got {key!r}", source, prefix.rstrip(".") or None)
-        if key not in schema:
-            valid = sorted(schema)
-            close = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
-            hint = f"did you mean {close[0]!r}? " if close else ""
-            raise ScenarioError(f"unknown key {key!r}; {hint}valid keys: {', '.join(valid)}", source, prefix + key)
-    for key, spec in schema.items():
-        if isinstance(spec, Key) and spec.required and key not in section:
-            raise ScenarioError(f"missing required key {key!r}", source, prefix + key)
-
-
 def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
     """Validated section: unknown/missing keys checked, values converted to SI."""
     raw = data.get(name, {})
@@ -223,7 +64,7 @@ def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
         raise ScenarioError(f"expected a mapping of keys, got {type(raw).__name__} {raw!r}", source, name)
     raw = raw or {}
     schema = SCHEMA[name]
-    _check_keys(raw, schema, f"{name}.", source)
+    check_keys(raw, schema, f"{name}.", source)
     values: dict[str, Any] = {}
     for key, value in raw.items():
         spec = schema[key]
@@ -234,6 +75,11 @@ def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
         if spec.integer:
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ScenarioError(f"expected a whole number, got {value!r}", source, path)
+            values[key] = value
+            continue
+        if spec.boolean:
+            if not isinstance(value, bool):
+                raise ScenarioError(f"expected true or false, got {value!r}", source, path)
             values[key] = value
             continue
         if spec.choices:
@@ -264,8 +110,8 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
         raise ScenarioError("the file is empty; expected a mapping with balloon, site, wind and launch", source)
     if not isinstance(data, dict):
         raise ScenarioError(f"expected a mapping at the top level, got {type(data).__name__}", source)
-    _check_keys(data, SCHEMA, "", source)
-    for name in _REQUIRED_SECTIONS:
+    check_keys(data, SCHEMA, "", source)
+    for name in REQUIRED_SECTIONS:
         if name not in data:
             raise ScenarioError(f"missing required section {name!r}", source, name)
     name = data.get("name", default_name)
@@ -293,14 +139,47 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
     if "after_contact" in ground_values:
         ground_values["after_contact"] = AfterContact(ground_values["after_contact"])
     ground = _build(Ground, ground_values, "ground", data, source)
+    obstacles = _obstacles(data.get("obstacles", []), source)
+    optimize = None
+    if "optimize" in data:
+        optimize_values = _section(data, "optimize", source)
+        if "task" in optimize_values:
+            optimize_values["task"] = OptimizeTask(optimize_values["task"])
+        optimize = _build(OptimizeSettings, optimize_values, "optimize", data, source)
     try:
         return Scenario(
             balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, thermal=thermal,
-            burners=burners, distortion=distortion, ground=ground, name=name.strip(), source=source,
+            burners=burners, distortion=distortion, ground=ground, obstacles=obstacles, optimize=optimize,
+            name=name.strip(), source=source,
         )
     except ParameterError as exc:
-        key_path = exc.field if "." in exc.field else f"launch.{exc.field}"
-        raise ScenarioError(exc.message, source, key_path) from None
+        scenario_fields = {"obstacles": "obstacles", "margin": "optimize.clearance_margin", "envelope_temperature": "launch.envelope_temperature"}
+        raise ScenarioError(exc.message, source, scenario_fields.get(exc.field, exc.field)) from None
+
+
+def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:
+    if not isinstance(raw, list):
+        raise ScenarioError(f"expected a list of obstacles such as [{{name: powerline, distance: 150 m, width: 0 m, height: 12 m}}], got {raw!r}", source, "obstacles")
+    obstacles = []
+    for index, item in enumerate(raw):
+        path = f"obstacles[{index}]"
+        if not isinstance(item, dict):
+            raise ScenarioError(f"expected an obstacle {{name, distance, width, height}}, got {item!r}", source, path)
+        check_keys(item, OBSTACLE_SCHEMA, f"{path}.", source)
+        values: dict[str, Any] = {}
+        for key, value in item.items():
+            if key == "name":
+                values[key] = value
+                continue
+            try:
+                values[key] = to_si(value, "m")
+            except ValueError as exc:
+                raise ScenarioError(str(exc), source, f"{path}.{key}") from None
+        try:
+            obstacles.append(Obstacle(**values))
+        except ParameterError as exc:
+            raise ScenarioError(exc.message, source, f"{path}.{exc.field}") from None
+    return tuple(obstacles)
 
 
 def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
@@ -322,7 +201,7 @@ def _burners(values: dict[str, Any], raw: Mapping, source: str | None) -> Burner
         path = f"burners.schedule[{index}]"
         if not isinstance(item, dict):
             raise ScenarioError(f"expected a burn {{start, end, burners}}, got {item!r}", source, path)
-        _check_keys(item, _BURN_SCHEMA, f"{path}.", source)
+        check_keys(item, BURN_SCHEMA, f"{path}.", source)
         burn_values: dict[str, Any] = {}
         for key, value in item.items():
             if key == "burners":
@@ -357,7 +236,5 @@ def _site(values: dict[str, float], raw: Mapping, source: str | None) -> Site:
         rename["pressure"] = "pressure_altitude"
         values.setdefault("temperature", isa_temperature(altitude))
     elif "temperature" not in values:
-        from .atmosphere import pressure_altitude
-
         values["temperature"] = isa_temperature(pressure_altitude(values["pressure"]))
     return _build(Site, values, "site", raw, source, rename)

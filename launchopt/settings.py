@@ -1,0 +1,60 @@
+"""Settings of the optimisation tasks (the ``optimize:`` block of a scenario), in SI."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+from .errors import ParameterError
+
+__all__ = ["OptimizeTask", "OptimizeSettings"]
+
+
+class OptimizeTask(str, Enum):
+    """What :func:`launchopt.optimize` answers."""
+
+    MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"  #: least release temperature that clears everything
+    MIN_FUEL = "min_fuel"  #: least propane after release that clears everything
+
+
+def _number(name: str, value, low: float, high: float, unit: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(name, f"expected a finite number, got {value!r}")
+    if not low <= value <= high:
+        raise ParameterError(name, f"expected a value in [{low:g}, {high:g}] {unit}, got {value:g} {unit}")
+
+
+@dataclass(frozen=True)
+class OptimizeSettings:
+    """The ``optimize:`` block: task, horizon, discretisation and requirements."""
+
+    task: OptimizeTask = OptimizeTask.MIN_LAUNCH_TEMPERATURE
+    horizon: float | None = None  #: None: the scenario's simulation duration. [s]
+    intervals: int = 60  #: collocation intervals over the horizon
+    clearance_margin: float = 0.0  #: height kept above every obstacle. [m]
+    max_envelope_temperature: float | None = None  #: None: thermal.never_exceed_temperature. [K]
+    reaction_delay: float = 0.0  #: burners unavailable before this time after release. [s]
+    min_burn: float = 1.0  #: shortest burn of the pilot burn plan. [s]
+    burners_allowed: bool = False  #: min_launch_temperature: may the burners be used after release?
+    final_height_min: float | None = None  #: optional terminal requirement. [m]
+    final_vertical_speed_min: float | None = None  #: optional terminal requirement. [m/s]
+
+    def __post_init__(self):
+        if not isinstance(self.task, OptimizeTask):
+            raise ParameterError("task", f"expected one of {', '.join(t.value for t in OptimizeTask)}, got {self.task!r}")
+        if self.horizon is not None:
+            _number("horizon", self.horizon, 1.0, 3600.0, "s")
+        if isinstance(self.intervals, bool) or not isinstance(self.intervals, int) or not 4 <= self.intervals <= 2000:
+            raise ParameterError("intervals", f"expected a whole number in [4, 2000], got {self.intervals!r}")
+        _number("clearance_margin", self.clearance_margin, 0.0, 1000.0, "m")
+        if self.max_envelope_temperature is not None:
+            _number("max_envelope_temperature", self.max_envelope_temperature, 250.0, 600.0, "K")
+        _number("reaction_delay", self.reaction_delay, 0.0, 600.0, "s")
+        _number("min_burn", self.min_burn, 0.0, 600.0, "s")
+        if not isinstance(self.burners_allowed, bool):
+            raise ParameterError("burners_allowed", f"expected true or false, got {self.burners_allowed!r}")
+        if self.final_height_min is not None:
+            _number("final_height_min", self.final_height_min, 0.0, 10000.0, "m")
+        if self.final_vertical_speed_min is not None:
+            _number("final_vertical_speed_min", self.final_vertical_speed_min, -20.0, 20.0, "m/s")
