@@ -5,11 +5,13 @@ Public API::
     scenario = launchopt.load_scenario("problems/daidzic_case_u.yaml")
     trajectory = launchopt.simulate(scenario)          # method="cvodes" | "rk4" | "rk2" | "euler"
     trajectory.summary()                               # dict, SI units
+    result = launchopt.optimize(scenario)              # the scenario's optimize: task, verified
 """
 
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
 from .model import Model, ModelOptions, build_model
 from .params import Balloon, Launch, Method, Scenario, SimulationSettings, Site, Wind, WindProfile
+from .optimize import optimize
 from .scenario import load_scenario
 from .simulate import simulate
 from .trajectory import GroundContact, SimulationStatus, Trajectory
@@ -36,5 +38,6 @@ __all__ = [
     "WindProfile",
     "build_model",
     "load_scenario",
+    "optimize",
     "simulate",
 ]
