@@ -63,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Solve the scenario's optimize: task (min_launch_temperature | min_fuel) by direct collocation "
         "and Ipopt, then re-simulate the optimum and check every constraint. Writes DIR/summary.json, "
         "DIR/trajectory.csv (the verified re-simulation), DIR/plan_trajectory.png (obstacles to scale) and "
-        "DIR/plan_thermal.png. Exit 0 when feasible and verified, 1 when solved but infeasible or unverified.",
+        "DIR/plan_thermal.png and, with burners, DIR/plan_burns.png (the optimum beside the pilot's whole-burner plan). Exit 0 when feasible and verified, 1 when solved but infeasible or unverified.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -139,7 +139,12 @@ def _optimize(args: argparse.Namespace) -> int:
             if not args.no_plots:
                 from .plots import write_plan_figures
 
-                write_plan_figures(trajectory, staging, scenario.obstacles, scenario.clearance.margin, result.max_envelope_temperature)
+                plan = getattr(result, "pilot_plan", None)
+                plan_flight = None if plan is None or plan.verification is None else plan.verification.trajectory
+                write_plan_figures(
+                    trajectory, staging, scenario.obstacles, scenario.clearance.margin, result.max_envelope_temperature,
+                    plan=plan_flight, burns=() if plan is None else plan.burns,
+                )
         written = sorted(p.name for p in staging.iterdir())
     if not args.quiet:
         print(format_optimization(summary))
@@ -163,6 +168,10 @@ def format_optimization(s: dict) -> str:
         achieved = obstacle["achieved_m"]
         reached = "not reached within the horizon" if achieved is None else f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
         lines.append(f"  {obstacle['name']} at {obstacle['distance_m']:.0f} m: needs {obstacle['required_m']:.1f} m, flies {reached}")
+    for burn in s.get("burn_plan") or []:
+        lines.append(f"  pilot plan: {burn['burners']} burner(s) from {burn['start_s']:g} s to {burn['end_s']:g} s")
+    if s.get("burn_plan_fuel_kg") is not None and s.get("burn_plan"):
+        lines.append(f"  pilot plan propane {s['burn_plan_fuel_kg']:.2f} kg")
     verification = s.get("verification")
     if verification is not None:
         lines.append(f"  re-simulation: {'clears everything' if verification['clears'] else 'VIOLATES a constraint'}, worst violation {verification['max_violation_m']:.3g} m")

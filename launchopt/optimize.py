@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from .errors import ScenarioError
+from .errors import ParameterError, ScenarioError
 from .params import Scenario
 from .settings import OptimizeSettings, OptimizeTask
 
@@ -50,18 +50,17 @@ def optimize(scenario: Scenario, task: OptimizeTask | str | None = None):
             raise ScenarioError(f"expected one of {', '.join(t.value for t in OptimizeTask)}, got {task!r}", scenario.source, "optimize.task") from None
         settings = dataclasses.replace(settings, task=task)
     flight = _with_horizon(scenario, settings)
-    common = {"max_envelope_temperature": settings.max_envelope_temperature, "intervals": settings.intervals}
-    if settings.task is OptimizeTask.MIN_LAUNCH_TEMPERATURE:
-        if settings.burners_allowed and not hasattr(ocp, "min_fuel"):
-            raise ScenarioError("burners after release are not available for min_launch_temperature in this version", scenario.source, "optimize.burners_allowed")
-        return ocp.min_launch_temperature(flight, flight.clearance, **common)
-    if not hasattr(ocp, "min_fuel"):
-        raise ScenarioError("task 'min_fuel' is not available in this version", scenario.source, "optimize.task")
-    return ocp.min_fuel(  # pragma: no cover - wired when the task lands
-        flight,
-        flight.clearance,
-        reaction_delay=settings.reaction_delay,
-        min_final_height=settings.final_height_min,
-        min_final_climb_rate=settings.final_vertical_speed_min,
-        **common,
-    )
+    common = {
+        "max_envelope_temperature": settings.max_envelope_temperature,
+        "intervals": settings.intervals,
+        "reaction_delay": settings.reaction_delay,
+        "min_final_height": settings.final_height_min,
+        "min_final_climb_rate": settings.final_vertical_speed_min,
+        "min_burn": settings.min_burn,
+    }
+    try:
+        if settings.task is OptimizeTask.MIN_LAUNCH_TEMPERATURE:
+            return ocp.min_launch_temperature(flight, flight.clearance, burners_allowed=settings.burners_allowed, **common)
+        return ocp.min_fuel(flight, flight.clearance, **common)
+    except ParameterError as exc:  # a task-specific requirement on the scenario (e.g. burners for min_fuel)
+        raise ScenarioError(exc.message, scenario.source, exc.field) from None

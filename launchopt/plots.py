@@ -30,10 +30,12 @@ __all__ = [
     "write_plan_figures",
     "FIGURE_NAMES",
     "PLAN_FIGURE_NAMES",
+    "plot_burn_plan",
 ]
 
 FIGURE_NAMES = ("fig2_speeds.png", "fig3_trajectory.png", "fig4_forces.png")
 PLAN_FIGURE_NAMES = ("plan_trajectory.png", "plan_thermal.png")
+BURN_PLAN_FIGURE = "plan_burns.png"
 _COMPARISON_STYLES = ("--", ":", "-.")
 
 
@@ -213,10 +215,39 @@ def plot_thermal(trajectory: Trajectory, never_exceed: float | None = None, ax: 
     return ax
 
 
-def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=(), margin: float = 0.0, never_exceed: float | None = None) -> list[Path]:
-    """Write the optimisation figures (clearance to scale; envelope and burner) as PNG."""
+def plot_burn_plan(continuous: Trajectory, plan: Trajectory | None, burns=(), ax: Axes | None = None) -> Axes:
+    """The continuous optimum q(t) beside the pilot's whole-burner plan, with both envelopes."""
+    ax = _axes(ax)
+    ax.step(continuous.t, continuous.burner_fraction, where="post", color="tab:orange", label="optimal burner fraction q(t)")
+    if plan is not None:
+        ax.step(plan.t, plan.burner_fraction, where="post", color="tab:blue", linestyle="--", label="pilot plan")
+    for burn in burns:
+        ax.annotate(f"{burn.burners} burner{'s' if burn.burners > 1 else ''}\n{burn.start:g}-{burn.end:g} s", (burn.start, 1.0),
+                    textcoords="offset points", xytext=(2, -28), fontsize="small")
+    ax.set_ylim(-0.05, 1.1)
+    ax.set_xlabel("time since release [s]")
+    ax.set_ylabel("burner fraction of installed power [-]")
+    right = ax.twinx()
+    right.plot(continuous.t, continuous.Tg - 273.15, color="tab:red", label="envelope, optimum")
+    if plan is not None:
+        right.plot(plan.t, plan.Tg - 273.15, color="tab:red", linestyle="--", label="envelope, pilot plan")
+    right.set_ylabel("envelope temperature [degC]")
+    _merge_legends(ax, right)
+    ax.set_title(f"{continuous.scenario.name}: burn plan")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=(), margin: float = 0.0, never_exceed: float | None = None,
+                       plan: Trajectory | None = None, burns=()) -> list[Path]:
+    """Write the optimisation figures (clearance to scale; envelope and burner; burn plan) as PNG."""
     directory = Path(directory)
     paths = []
+    if burns or plan is not None:
+        figure = Figure(figsize=(9.0, 5.5), layout="constrained")
+        plot_burn_plan(trajectory, plan, burns, figure.add_subplot())
+        _save_atomic(figure, directory / BURN_PLAN_FIGURE)
+        paths.append(directory / BURN_PLAN_FIGURE)
     for name, paint in zip(
         PLAN_FIGURE_NAMES,
         (lambda ax: plot_clearance(trajectory, obstacles, margin, ax), lambda ax: plot_thermal(trajectory, never_exceed, ax)),

@@ -6,28 +6,59 @@ Layout (imports flow downwards):
 ``nlp``          a named NLP builder over ``nlpsol``/Ipopt with parameter-driven scaling
 ``flight``       the model integrated without a ground (initial guess, verification)
 ``verify``       re-simulation with :func:`launchopt.simulate` and constraint checks
-``launch``       the launch as a multi-phase NLP, obstacle edges as free-time phase boundaries
+``phases``       phases between obstacle edges (free crossing times) and fixed times (reaction delay)
+``launch``       the launch as a multi-phase collocation NLP over those phases
+``schedule``     burner fraction q(t) held per interval, its re-simulation, the hottest flight allowed
+``plan``         pilot burn plans of whole burners from a q(t), re-simulated
 ``result``       :class:`OptimizationResult` and its statuses
-``tasks``        :func:`min_launch_temperature`
+``solution``     from a solved NLP to a result's trajectory and schedule
+``fuel``         :func:`min_fuel` and the burner NLP both tasks share
+``tasks``        :func:`min_launch_temperature` (burners as decisions too when allowed)
 
 Example::
 
     from launchopt.obstacles import ClearanceRequirement, Obstacle
-    from launchopt.ocp import min_launch_temperature
+    from launchopt.ocp import min_fuel, min_launch_temperature
 
     clearance = ClearanceRequirement((Obstacle("powerline", 150.0, 0.0, 15.0),), margin=2.0)
     result = min_launch_temperature(scenario, clearance)
     result.success, result.objective, result.verification.max_violation
+
+    fuel = min_fuel(scenario, clearance, reaction_delay=1.0)   # open_envelope with burners
+    fuel.fuel, fuel.schedule.describe(), fuel.pilot_plan.burns, fuel.pilot_plan.message
 """
 
 from .collocation import CollocationMethod, CollocationScheme, collocation_defects, collocation_scheme, interval_times
+from .fuel import DEFAULT_FUEL_WEIGHT, min_fuel
 from .nlp import IPOPT_QUIET, BuiltNlp, NlpBuilder, NlpSolution
+from .plan import DEFAULT_MIN_BURN, PilotPlan, pilot_burns
 from .result import CollocationTrajectory, OptimizationResult, OptimizationStatus, Task, status_from_ipopt
+from .schedule import BurnerSchedule, hottest_schedule, simulate_schedule, verify_schedule
 from .tasks import DEFAULT_SMOOTH_ABS, min_launch_temperature
-from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, CheckKind, ConstraintCheck, Verification, verify_launch
+from .verify import (
+    CLIMB_RATE_TOLERANCE,
+    HEIGHT_TOLERANCE,
+    TEMPERATURE_TOLERANCE,
+    CheckKind,
+    ConstraintCheck,
+    Verification,
+    check_flight,
+    verify_launch,
+)
 
 __all__ = [
     "BuiltNlp",
+    "BurnerSchedule",
+    "CLIMB_RATE_TOLERANCE",
+    "DEFAULT_FUEL_WEIGHT",
+    "DEFAULT_MIN_BURN",
+    "PilotPlan",
+    "check_flight",
+    "hottest_schedule",
+    "min_fuel",
+    "pilot_burns",
+    "simulate_schedule",
+    "verify_schedule",
     "CheckKind",
     "CollocationMethod",
     "CollocationScheme",

@@ -1,44 +1,16 @@
 """The launch as a multi-phase collocation NLP, with obstacle edges as phase boundaries.
 
-Obstacle spans
---------------
-The downwind distance x is a state, so "z >= h + margin while x is over the
-span" is a constraint on an unknown stretch of time. We make that stretch
-exact: every obstacle edge the flight reaches is a *phase boundary* whose
-time is free, and the boundary node's x is pinned to the edge's distance
-(a line obstacle has one boundary, a wide one two). Then
-
-- a line obstacle is the lower bound z >= h + margin on one node, and
-- a wide obstacle is the lower bound z >= h + margin on every node and
-  collocation point of the phase between its two edges,
-
-and the phase durations sum to the horizon. Every obstacle constraint is a
-plain variable bound (so Ipopt never linearises an indicator, and changing a
-distance or a height changes numbers, not the built solver). This assumes x
-increases with time, which holds for a balloon released from rest or moving
-downwind (v_x = w - u > 0 after release); the verification re-simulates and
-checks the spans on the integrator's samples whatever x does.
-
-An edge the flight does not reach within the horizon is not a boundary: the
-obstacle (or the rest of a wide one) lies beyond the horizon. The plan is
-made on the initial-guess flight at the never-exceed temperature, the one
-that drifts furthest (least inertial mass, Eq. 4), so an optimum cannot
-reach an edge the plan left out. The converse is a known limit: an edge the
-guess crosses only in the last moments may be out of reach of a cooler
-optimum, and the pinned crossing then forces a hotter (safe-side) answer or
-an infeasible NLP. Moving the horizon a few seconds settles such a case.
-
-Intervals are shared among the phases in proportion to the guess's phase
-durations (at least two each), so the structure, and with it the cached
-solver, changes only when that rounding does.
+The phases and their boundaries are :mod:`launchopt.ocp.phases`.
 
 Structure and numbers
 ---------------------
 The built solver depends only on the structure: the model's options, the
-scheme, the intervals per phase, whether the controls are free and the
-objective. Model parameters, the horizon and the scaling are NLP parameters;
-initial state, obstacle distances and heights and the temperature limit are
-bounds. :func:`launch_nlp` caches the built solver per structure.
+scheme, the intervals per phase, whether the controls are free, which
+boundaries have a fixed time and the objective. Model parameters, the
+horizon, the fixed boundary times, the fuel weight of the temperature
+objective and the scaling are NLP parameters; initial state, obstacle
+distances and heights, the temperature limit, the control bounds and the
+terminal requirements are bounds. :func:`launch_nlp` caches the built solver per structure.
 """
 
 from __future__ import annotations
@@ -52,11 +24,10 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..errors import ParameterError
 from ..model import Model, ModelOptions, build_model
-from ..obstacles import ClearanceRequirement
 from .collocation import CollocationScheme, collocation_defects, collocation_scheme
 from .nlp import BuiltNlp, NlpBuilder
+from .phases import MIN_PHASE_DURATION, Boundary, Edge, PhasePlan, plan_phases
 
 __all__ = [
     "Edge",
@@ -72,99 +43,12 @@ __all__ = [
 
 # Smallest scale of each state: below this, a state's range along the guess is no guide. [SI]
 _SCALE_FLOOR = {"x": 1.0, "u": 0.1, "z": 1.0, "vz": 0.1, "Tg": 1.0, "fuel_mass": 0.1}
-_MIN_PHASE_DURATION = 1e-3  # [s] keeps every interval length positive
-
-
-class Edge(str, Enum):
-    """Which edge of an obstacle a phase boundary is."""
-
-    LINE = "line"  #: the single crossing of a zero-width obstacle
-    NEAR = "near"  #: entering a wide obstacle's span
-    FAR = "far"  #: leaving it
-
-
-@dataclass(frozen=True)
-class Boundary:
-    """A phase boundary: the flight crosses ``distance`` (an edge of obstacle ``obstacle``)."""
-
-    obstacle: int  #: index into ClearanceRequirement.obstacles
-    edge: Edge
-    distance: float  #: [m]
-    required_height: float  #: height + margin of the obstacle [m]
-    guess_time: float  #: crossing time along the initial guess [s]
-
-
-@dataclass(frozen=True)
-class PhasePlan:
-    """Phases between the reached obstacle edges, and the intervals of each.
-
-    Phase k runs from boundary k - 1 (or release) to boundary k (or the
-    horizon); ``span[k]`` is the obstacle it flies over, if any.
-    """
-
-    boundaries: tuple[Boundary, ...]
-    intervals: tuple[int, ...]
-    span: tuple[int | None, ...]
-
-    @property
-    def n_intervals(self) -> int:
-        return sum(self.intervals)
-
-    @property
-    def node_offsets(self) -> tuple[int, ...]:
-        """Index of each phase's first node (and, last, of the final node)."""
-        return tuple(int(v) for v in np.concatenate([[0], np.cumsum(self.intervals)]))
-
-    def boundary_node(self, k: int) -> int:
-        """Node index of boundary k (the end of phase k)."""
-        return self.node_offsets[k + 1]
-
-
-def plan_phases(clearance: ClearanceRequirement, t: np.ndarray, x: np.ndarray, n_intervals: int, min_intervals: int = 2) -> PhasePlan:
-    """Phase boundaries at the obstacle edges reached along a guess flight, and intervals per phase.
-
-    Parameters
-    ----------
-    clearance : ClearanceRequirement
-        Obstacles and margin.
-    t, x : numpy.ndarray
-        Guess flight: times and downwind distances, x increasing. [s], [m]
-    n_intervals : int
-        Total collocation intervals, shared out in proportion to the guess's phase durations.
-    min_intervals : int
-        Fewest intervals in any phase.
-    """
-    horizon = float(t[-1])
-    boundaries = []
-    for index, (obstacle, required) in enumerate(zip(clearance.obstacles, clearance.required_heights())):
-        edges = [(Edge.LINE, obstacle.distance)] if obstacle.is_line else [(Edge.NEAR, obstacle.distance), (Edge.FAR, obstacle.far_edge)]
-        for edge, distance in edges:
-            if x[-1] > distance:
-                k = int(np.argmax(x > distance))  # first sample beyond the edge (x[0] < distance is checked by the caller)
-                crossing = t[k - 1] + (t[k] - t[k - 1]) * (distance - x[k - 1]) / (x[k] - x[k - 1])
-                boundaries.append(Boundary(index, edge, float(distance), float(required), float(crossing)))
-    times = np.array([0.0] + [b.guess_time for b in boundaries] + [horizon])
-    durations = np.maximum(np.diff(times), _MIN_PHASE_DURATION)
-    n_phases = len(durations)
-    if n_intervals < min_intervals * n_phases:
-        raise ParameterError("intervals", f"expected at least {min_intervals * n_phases} for {n_phases} phases, got {n_intervals}")
-    share = n_intervals * durations / durations.sum()
-    counts = np.maximum(min_intervals, np.floor(share)).astype(int)
-    while counts.sum() < n_intervals:  # largest remainder first
-        counts[int(np.argmax(share - counts))] += 1
-    while counts.sum() > n_intervals:
-        counts[int(np.argmax(np.where(counts > min_intervals, counts - share, -np.inf)))] -= 1
-    span = [None] * n_phases
-    for k, boundary in enumerate(boundaries):
-        if boundary.edge is Edge.NEAR:
-            span[k + 1] = boundary.obstacle
-    return PhasePlan(tuple(boundaries), tuple(int(c) for c in counts), tuple(span))
 
 
 class LaunchObjective(str, Enum):
     """What the launch NLP minimises."""
 
-    RELEASE_TEMPERATURE = "release_temperature"  #: T_g at t = 0
+    RELEASE_TEMPERATURE = "release_temperature"  #: T_g at t = 0 (+ fuel_weight * final fuel, a tie-break)
     FINAL_FUEL = "final_fuel"  #: fuel_mass at the horizon
 
 
@@ -179,6 +63,7 @@ class LaunchNlp:
     free_controls: bool
     objective: LaunchObjective
     build_time: float  #: [s]
+    fixed_boundaries: tuple[int, ...] = ()  #: boundaries whose time is an NLP parameter
 
     @property
     def n_intervals(self) -> int:
@@ -193,6 +78,7 @@ def launch_nlp(
     free_controls: bool,
     objective: LaunchObjective,
     ipopt_options: tuple[tuple[str, Any], ...] = (),
+    fixed_boundaries: tuple[int, ...] = (),
 ) -> LaunchNlp:
     """Build (once per structure) the collocation NLP of a launch.
 
@@ -211,16 +97,22 @@ def launch_nlp(
         What to minimise.
     ipopt_options : tuple of (name, value)
         Extra solver options (hashable form).
+    fixed_boundaries : tuple of int
+        Boundaries (of the :class:`PhasePlan`) at a fixed time.
 
     Notes
     -----
-    NLP parameters: ``model`` (the model's p), ``horizon`` [s], and the
+    NLP parameters: ``model`` (the model's p), ``horizon`` [s],
+    ``boundary_times`` (one per fixed boundary) [s], ``fuel_weight`` (the
+    RELEASE_TEMPERATURE objective is T_g(0) + fuel_weight * fuel(T), in
+    kelvin per kilogram of propane: a tie-break among burn schedules) and the
     scaling groups ``state`` (per state row), ``duration`` (per phase) and
     ``control``. Variables: ``X`` (states at the N + 1 nodes), ``Xc`` (at the
     N d collocation points), ``durations`` (per phase) and, with free
     controls, ``U`` (per interval). Constraints: collocation and continuity
-    defects divided by the state scale, and the durations summing to the
-    horizon.
+    defects divided by the state scale, the durations summing to the
+    horizon and, per fixed boundary, the durations before it summing to its
+    time.
     """
     started = time.perf_counter()
     model = build_model(options)
@@ -230,6 +122,8 @@ def launch_nlp(
     nlp = NlpBuilder("launch")
     p = nlp.parameter("model", model.n_parameters)
     horizon = nlp.parameter("horizon")
+    boundary_times = nlp.parameter("boundary_times", len(fixed_boundaries))
+    fuel_weight = nlp.parameter("fuel_weight")
     state_offset, state_scale = nlp.scaling("state", nx)
     nlp.scaling("duration", len(intervals))
     nlp.scaling("control", nu)
@@ -246,14 +140,18 @@ def launch_nlp(
     nlp.constrain("collocation", collocation, scale=ca.repmat(state_scale, 1, n * d))
     nlp.constrain("continuity", continuity, scale=ca.repmat(state_scale, 1, n))
     nlp.constrain("horizon", ca.sum1(durations) - horizon, scale=horizon)
+    if fixed_boundaries:
+        elapsed = ca.vertcat(*[ca.sum1(durations[: k + 1]) for k in fixed_boundaries])
+        nlp.constrain("boundary_times", elapsed - boundary_times, scale=horizon)
+    i = model.state_index("Tg")
+    j = model.state_index("fuel_mass")
     if objective is LaunchObjective.RELEASE_TEMPERATURE:
-        i = model.state_index("Tg")
-        cost = (nodes[i, 0] - state_offset[i]) / state_scale[i]
+        cost = (nodes[i, 0] + fuel_weight * nodes[j, n] - state_offset[i]) / state_scale[i]
     else:
-        i = model.state_index("fuel_mass")
-        cost = (nodes[i, n] - state_offset[i]) / state_scale[i]
+        cost = (nodes[j, n] - state_offset[j]) / state_scale[j]
     built = nlp.build(cost, dict(ipopt_options))
-    return LaunchNlp(built, model, scheme, tuple(intervals), free_controls, objective, time.perf_counter() - started)
+    return LaunchNlp(built, model, scheme, tuple(intervals), free_controls, objective, time.perf_counter() - started,
+                     tuple(fixed_boundaries))
 
 
 def state_scaling(model: Model, guess_states: np.ndarray, temperature_range: tuple[float, float], least_height: float):
@@ -293,6 +191,10 @@ def launch_values(
     temperature_range: tuple[float, float],
     guess_t: np.ndarray,
     guess_states: np.ndarray,
+    guess_controls: np.ndarray | None = None,
+    burners_from: float = 0.0,
+    final_bounds: dict[str, tuple[float, float]] | None = None,
+    fuel_weight: float = 0.0,
 ) -> dict[str, Any]:
     """Parameters, scaling, bounds and guess of a built launch NLP, as ``BuiltNlp.solve`` keywords.
 
@@ -314,12 +216,21 @@ def launch_values(
         Bounds of T_g over the whole flight: ambient and never-exceed. [K]
     guess_t, guess_states : numpy.ndarray
         A flight to start from (samples x states), over the horizon. [SI]
+    guess_controls : numpy.ndarray, optional
+        Its controls (samples x controls, each held from its sample on); default 0.
+    burners_from : float
+        The controls are held at 0 before this time, which must be 0 or a
+        fixed-time boundary of the plan (the reaction delay). [s]
+    final_bounds : dict, optional
+        ``{state: (lower, upper)}`` at the horizon (terminal requirements). [SI]
+    fuel_weight : float
+        Weight of the final fuel in the RELEASE_TEMPERATURE objective. [K/kg]
     """
     model, scheme = problem.model, problem.scheme
     d, n = scheme.degree, problem.n_intervals
     offsets = plan.node_offsets
     boundary_times = np.array([0.0] + [b.guess_time for b in plan.boundaries] + [horizon])
-    durations = np.maximum(np.diff(boundary_times), _MIN_PHASE_DURATION)
+    durations = np.maximum(np.diff(boundary_times), MIN_PHASE_DURATION)
     lengths = np.concatenate([np.full(count, durations[k] / count) for k, count in enumerate(plan.intervals)])
     node_times = np.concatenate([[0.0], np.cumsum(lengths)])
     point_times = (node_times[:-1, None] + lengths[:, None] * scheme.tau[None, 1:]).ravel()
@@ -331,6 +242,8 @@ def launch_values(
         low[iz, :] = 0.0  # on or above the ground
         low[it, :], high[it, :] = temperature_range  # ambient <= T_g <= never-exceed
     for k, boundary in enumerate(plan.boundaries):
+        if boundary.fixed_time:  # its time is the constraint (see launch_nlp), not its place
+            continue
         j = plan.boundary_node(k)
         node_low[ix, j] = node_high[ix, j] = boundary.distance  # the crossing: x(t_k) = edge
         if boundary.edge is Edge.LINE:  # a line is cleared at its crossing
@@ -348,17 +261,32 @@ def launch_values(
     nodes_guess = _interpolate(guess_t, guess_states, node_times)
     least_height = max([b.required_height for b in plan.boundaries], default=0.0)
     state_offsets, state_scales = state_scaling(model, guess_states, temperature_range, least_height)
+    for name, (low, high) in (final_bounds or {}).items():
+        i = model.state_index(name)
+        node_low[i, n], node_high[i, n] = max(node_low[i, n], low), min(node_high[i, n], high)
+    fixed = [b.guess_time for b in plan.boundaries if b.fixed_time]
     values: dict[str, Any] = {
-        "parameters": {"model": parameters, "horizon": horizon},
+        "parameters": {"model": parameters, "horizon": horizon, "boundary_times": np.array(fixed), "fuel_weight": fuel_weight},
         "scaling": {"state": (state_offsets, state_scales), "duration": (0.0, horizon), "control": (0.0, 1.0)},
         "bounds": {
             "X": (node_low, node_high),
             "Xc": (point_low, point_high),
-            "durations": (_MIN_PHASE_DURATION, horizon),
+            "durations": (MIN_PHASE_DURATION, horizon),
         },
         "guess": {"X": nodes_guess, "Xc": _interpolate(guess_t, guess_states, point_times), "durations": durations},
     }
     if problem.free_controls:
-        values["bounds"]["U"] = (0.0, 1.0)
-        values["guess"]["U"] = 0.0
+        upper = np.ones((model.n_controls, n))
+        if burners_from > 0.0:
+            k = next((k for k, b in enumerate(plan.boundaries) if b.fixed_time and b.guess_time == burners_from), None)
+            if k is None:
+                raise ValueError(f"burners_from {burners_from:g} s is not a fixed-time boundary of the phase plan")
+            upper[:, : plan.boundary_node(k)] = 0.0
+        values["bounds"]["U"] = (0.0, upper)
+        guess = np.zeros((model.n_controls, n))
+        if guess_controls is not None:
+            middles = 0.5 * (node_times[:-1] + node_times[1:])
+            samples = np.clip(np.searchsorted(guess_t, middles, side="right") - 1, 0, len(guess_t) - 1)
+            guess = np.asarray(guess_controls, dtype=float)[samples].T
+        values["guess"]["U"] = np.minimum(guess, upper)
     return values

@@ -17,6 +17,8 @@ import numpy as np
 
 from ..obstacles import ClearanceRequirement
 from ..trajectory import Trajectory
+from .plan import PilotPlan
+from .schedule import BurnerSchedule
 from .verify import Verification
 
 __all__ = ["Task", "OptimizationStatus", "status_from_ipopt", "CollocationTrajectory", "OptimizationResult"]
@@ -26,7 +28,7 @@ class Task(str, Enum):
     """What is optimised."""
 
     MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"  #: least envelope temperature at release
-    MIN_FUEL = "min_fuel"  #: least propane after release (burner model; not built yet)
+    MIN_FUEL = "min_fuel"  #: least propane after release (open-envelope heat balance, burners)
 
 
 class OptimizationStatus(str, Enum):
@@ -120,7 +122,8 @@ class OptimizationResult:
         One plain-words sentence (or two) with the numbers.
     objective : float
         The optimised quantity in SI (the release temperature [K] for
-        MIN_LAUNCH_TEMPERATURE); NaN when the solver returned none.
+        MIN_LAUNCH_TEMPERATURE, the propane [kg] for MIN_FUEL); NaN unless
+        the optimum was verified.
     launch_temperature : float
         Envelope temperature at release of the solver's last iterate. [K]
     max_envelope_temperature : float
@@ -138,10 +141,19 @@ class OptimizationResult:
     verification : Verification or None
         Re-simulation of the optimum; None when Ipopt returned nothing usable.
     diagnosis : Verification or None
-        For an unsuccessful solve, the re-simulation at the never-exceed
-        temperature (the best the frozen-temperature balloon can do).
+        For an unsuccessful solve, the re-simulation of the best the balloon
+        can do: at the never-exceed temperature (frozen T_g), or with the
+        burners heating as hard as allowed (:func:`~launchopt.ocp.schedule.hottest_schedule`).
     intervals : tuple of int
         Collocation intervals per phase.
+    extras : dict
+        Task-specific details (the phase plan, ...).
+    schedule : BurnerSchedule or None
+        The optimal burner fraction q(t), when the burners were decisions.
+    pilot_plan : PilotPlan or None
+        The optimum as on/off burns of whole burners, re-simulated.
+    reaction_delay : float
+        Burners off before this time. [s]
     """
 
     task: Task
@@ -161,6 +173,9 @@ class OptimizationResult:
     diagnosis: Verification | None = None
     intervals: tuple[int, ...] = ()
     extras: dict[str, Any] = field(default_factory=dict)
+    schedule: BurnerSchedule | None = None
+    pilot_plan: PilotPlan | None = None
+    reaction_delay: float = 0.0
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -174,6 +189,13 @@ class OptimizationResult:
         if trajectory is None or "fuel_mass" not in trajectory.state_names:
             return None
         return _finite_or_none(float(trajectory.state("fuel_mass")[-1]))
+
+    def _plan_fuel(self) -> float | None:
+        if self.pilot_plan is not None:
+            return self.pilot_plan.fuel
+        if self.schedule is None and self.fuel is not None:
+            return 0.0  # burners were not decisions: the plan is "no burn"
+        return None
 
     def summary(self) -> dict[str, Any]:
         """The figures of the result as a JSON-ready dict (SI; keys carry units).
@@ -215,9 +237,16 @@ class OptimizationResult:
             "max_envelope_temperature_K": self.max_envelope_temperature,
             "clearance_margin_m": self.clearance.margin,
             "intervals": sum(self.intervals),
+            "release_temperature_K": _finite_or_none(self.launch_temperature),
+            "reaction_delay_s": self.reaction_delay,
             "fuel_kg": self.fuel,
-            "burn_plan": [],  # no burns: burners are not part of this task yet
-            "burn_plan_fuel_kg": None if self.fuel is None else 0.0,
+            "burner_schedule": None if self.schedule is None else {
+                "edges_s": [float(v) for v in self.schedule.edges],
+                "fractions": [float(v) for v in self.schedule.fractions],
+            },
+            "burn_plan": [] if self.pilot_plan is None else self.pilot_plan.as_dicts(),
+            "burn_plan_fuel_kg": self._plan_fuel(),
+            "burn_plan_verification": None if self.pilot_plan is None else self.pilot_plan.summary(),
             "verification": verification,
             "diagnosis": None if self.diagnosis is None else {
                 "envelope_temperature_K": self.max_envelope_temperature,

@@ -24,8 +24,12 @@ from ..obstacles import ClearanceRequirement
 from ..params import Scenario
 from .collocation import CollocationMethod, collocation_scheme
 from .flight import free_flight
-from .launch import LaunchNlp, LaunchObjective, PhasePlan, launch_nlp, launch_values, plan_phases
-from .result import CollocationTrajectory, OptimizationResult, OptimizationStatus, Task, status_from_ipopt
+from .fuel import DEFAULT_FUEL_WEIGHT, BurnerSolve, burner_inputs, diagnose_burning, make_pilot_plan, solve_with_burners
+from .launch import LaunchObjective, launch_nlp, launch_values, plan_phases
+from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
+from .result import OptimizationResult, OptimizationStatus, Task, status_from_ipopt
+from .schedule import verify_schedule
+from .solution import burner_schedule, celsius, check_inputs, collocation_trajectory
 from .verify import HEIGHT_TOLERANCE, CheckKind, Verification, verify_launch
 
 __all__ = ["DEFAULT_SMOOTH_ABS", "min_launch_temperature"]
@@ -36,72 +40,29 @@ DEFAULT_SMOOTH_ABS = 1e-3
 _DEFAULT_IPOPT = {"ipopt.tol": 1e-9, "ipopt.max_iter": 300}
 
 
-def _celsius(kelvin: float) -> str:
-    return f"{kelvin - 273.15:.2f} degC"
-
-
-def _check_inputs(scenario: Scenario, clearance: ClearanceRequirement, max_temperature: float, intervals: int) -> None:
-    if not isinstance(clearance, ClearanceRequirement):
-        raise ParameterError("clearance", f"expected a ClearanceRequirement, got {clearance!r}")
-    if isinstance(max_temperature, bool) or not isinstance(max_temperature, (int, float)) or not math.isfinite(max_temperature):
-        raise ParameterError("max_envelope_temperature", f"expected a finite number, got {max_temperature!r}")
-    ambient = scenario.site.temperature
-    if not ambient < max_temperature <= 600.0:
-        raise ParameterError(
-            "max_envelope_temperature", f"expected a value in ({ambient:.2f}, 600] K (above ambient), got {max_temperature:g} K"
-        )
-    if isinstance(intervals, bool) or not isinstance(intervals, int) or not 4 <= intervals <= 2000:
-        raise ParameterError("intervals", f"expected an integer in [4, 2000], got {intervals!r}")
-    for obstacle in clearance.obstacles:
-        if obstacle.distance <= scenario.launch.distance:
-            raise ParameterError(
-                "obstacles", f"{obstacle.name!r} at {obstacle.distance:g} m is not downwind of the release point "
-                f"({scenario.launch.distance:g} m)"
-            )
-
-
-def _collocation_trajectory(problem: LaunchNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray]) -> CollocationTrajectory:
-    """The solution's states at nodes and collocation points, in time order."""
-    model, scheme = problem.model, problem.scheme
-    durations = variables["durations"].ravel()
-    lengths = np.concatenate([np.full(count, durations[k] / count) for k, count in enumerate(plan.intervals)])
-    node_times = np.concatenate([[0.0], np.cumsum(lengths)])
-    point_times = (node_times[:-1, None] + lengths[:, None] * scheme.tau[None, 1:]).ravel()
-    held = variables["U"] if problem.free_controls else np.zeros((model.n_controls, problem.n_intervals))
-    node_controls = np.hstack([held, held[:, -1:]])
-    point_controls = np.repeat(held, scheme.degree, axis=1)
-    t = np.concatenate([node_times, point_times])
-    order = np.argsort(t, kind="stable")
-    states = np.hstack([variables["X"], variables["Xc"]]).T[order]
-    controls = np.hstack([node_controls, point_controls]).T[order]
-    is_node = np.concatenate([np.ones(node_times.size, bool), np.zeros(point_times.size, bool)])[order]
-    boundary_times = tuple(float(node_times[plan.boundary_node(k)]) for k in range(len(plan.boundaries)))
-    return CollocationTrajectory(t[order], states, controls, is_node, model.state_names, model.control_names, boundary_times)
-
-
 def _diagnose(diagnosis: Verification, max_temperature: float, horizon: float) -> str:
     """Plain words for why no release temperature up to the limit works (frozen T_g, no burners)."""
     if diagnosis.trajectory is None:
-        return f"even the flight at {_celsius(max_temperature)} could not be simulated: {diagnosis.message}"
+        return f"even the flight at {celsius(max_temperature)} could not be simulated: {diagnosis.message}"
     reasons = []
     for check in diagnosis.failures:
         if check.kind is CheckKind.GROUND:
             if not diagnosis.trajectory.lifted_off:
-                reasons.append(f"the balloon does not lift off at {_celsius(max_temperature)} (Eq. 5 not met)")
+                reasons.append(f"the balloon does not lift off at {celsius(max_temperature)} (Eq. 5 not met)")
             else:
                 contact = diagnosis.continued_from
                 when = "" if contact is None else f" (ground contact at {contact:.1f} s)"
-                reasons.append(f"the balloon is back on the ground before the {horizon:g} s horizon even at {_celsius(max_temperature)}{when}")
+                reasons.append(f"the balloon is back on the ground before the {horizon:g} s horizon even at {celsius(max_temperature)}{when}")
         elif check.kind is CheckKind.OBSTACLE and check.achieved <= 0.0:
             reasons.append(f"{check.name} {check.where} needs {check.required:.2f} m; the balloon is back on the ground before it gets there")
         elif check.kind is CheckKind.OBSTACLE:
             reasons.append(
                 f"{check.name} {check.where} needs {check.required:.2f} m; the best reachable height there is "
-                f"{check.achieved:.2f} m at {_celsius(max_temperature)}"
+                f"{check.achieved:.2f} m at {celsius(max_temperature)}"
             )
         else:
             reasons.append(check.describe())
-    return f"no release temperature up to {_celsius(max_temperature)} clears: " + "; ".join(reasons)
+    return f"no release temperature up to {celsius(max_temperature)} clears: " + "; ".join(reasons)
 
 
 def _solve(scenario, clearance, max_temperature, intervals, scheme, smooth_abs, solver_options):
@@ -131,17 +92,58 @@ def _judge(scenario, clearance, max_temperature, tolerance, status, temperature,
         optimum = replace(scenario, launch=replace(scenario.launch, envelope_temperature=min(temperature, max_temperature)))
         verification = verify_launch(optimum, clearance, max_temperature, tolerance=tolerance)
         if verification.clears:
-            return status, f"minimum release temperature {temperature:.3f} K ({_celsius(temperature)}); {verification.message}", verification, None
+            return status, f"minimum release temperature {temperature:.3f} K ({celsius(temperature)}); {verification.message}", verification, None
         return OptimizationStatus.VERIFICATION_FAILED, f"Ipopt converged to {temperature:.3f} K but the {verification.message}", verification, None
     hottest = replace(scenario, launch=replace(scenario.launch, envelope_temperature=max_temperature))
     diagnosis = verify_launch(hottest, clearance, max_temperature, tolerance=tolerance)
     if not diagnosis.clears:
         return OptimizationStatus.INFEASIBLE, _diagnose(diagnosis, max_temperature, scenario.simulation.duration), None, diagnosis
     message = (
-        f"Ipopt stopped ({solver_status}) although the flight at {_celsius(max_temperature)} "
+        f"Ipopt stopped ({solver_status}) although the flight at {celsius(max_temperature)} "
         f"clears every constraint, so the problem is feasible: see solver_status"
     )
     return status, message, None, diagnosis
+
+
+def _burning_result(scenario, clearance, limit, reaction_delay, tolerance, solved: BurnerSolve, final_bounds, min_burn,
+                    plan_resolution) -> OptimizationResult:
+    """Verify (or diagnose) a min_launch_temperature solve with the burners as decisions."""
+    status, horizon = solved.status, scenario.simulation.duration
+    finals = {"min_final_height": final_bounds.get("z", (None,))[0], "min_final_climb_rate": final_bounds.get("vz", (None,))[0]}
+    temperature = solved.state("Tg", 0) if solved.finite else math.nan
+    verification = diagnosis = schedule = pilot = None
+    if status.is_success:
+        optimum = replace(scenario, launch=replace(scenario.launch, envelope_temperature=min(temperature, limit)))
+        schedule = burner_schedule(solved.problem, solved.plan, solved.solution.variables, horizon)
+        verification = verify_schedule(optimum, schedule, clearance, limit, tolerance=tolerance, **finals)
+        pilot = make_pilot_plan(optimum, schedule, verification, clearance, limit, reaction_delay=reaction_delay, min_burn=min_burn,
+                                resolution=plan_resolution, tolerance=tolerance, final_bounds=final_bounds)
+        burns = f"{schedule.describe()}, {schedule.fuel(scenario.burners):.4f} kg of propane"
+        if verification.clears:
+            message = (f"minimum release temperature {temperature:.3f} K ({celsius(temperature)}) with the burners "
+                       f"({burns}); {verification.message}; {pilot.message}")
+        else:
+            status = OptimizationStatus.VERIFICATION_FAILED
+            message = f"Ipopt converged to {temperature:.3f} K ({burns}) but the {verification.message}"
+    else:
+        diagnosis = verify_schedule(solved.hottest_scenario, solved.hottest, clearance, limit, tolerance=tolerance, **finals)
+        if not diagnosis.clears:
+            status = OptimizationStatus.INFEASIBLE
+            message = diagnose_burning(diagnosis, limit, reaction_delay, horizon,
+                                       f"no release temperature up to {celsius(limit)} clears, whatever the burners do")
+        else:
+            message = (f"Ipopt stopped ({solved.solution.return_status}) although the flight released at {celsius(limit)} "
+                       f"with full burners from {reaction_delay:g} s clears every constraint, so the problem is feasible: see solver_status")
+    return OptimizationResult(
+        task=Task.MIN_LAUNCH_TEMPERATURE, success=status.is_success, status=status, solver_status=solved.solution.return_status,
+        message=message, objective=temperature if verification is not None else math.nan, launch_temperature=temperature,
+        max_envelope_temperature=limit, clearance=clearance,
+        collocation=collocation_trajectory(solved.problem, solved.plan, solved.solution.variables) if solved.finite else None,
+        iterations=solved.solution.iterations, solve_time=solved.solution.solve_time, build_time=solved.build_time,
+        verification=verification, diagnosis=diagnosis, intervals=solved.plan.intervals,
+        extras={"phase_plan": solved.plan, "final_bounds": final_bounds}, schedule=schedule, pilot_plan=pilot,
+        reaction_delay=reaction_delay,
+    )
 
 
 def min_launch_temperature(
@@ -155,15 +157,31 @@ def min_launch_temperature(
     smooth_abs: float = DEFAULT_SMOOTH_ABS,
     tolerance: float = HEIGHT_TOLERANCE,
     ipopt_options: Mapping[str, Any] | None = None,
+    burners_allowed: bool = False,
+    reaction_delay: float = 0.0,
+    fuel_weight: float = DEFAULT_FUEL_WEIGHT,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
+    min_burn: float = DEFAULT_MIN_BURN,
+    plan_resolution: float = DEFAULT_PLAN_RESOLUTION,
 ) -> OptimizationResult:
     """The least envelope temperature at release that clears the ground and every obstacle.
 
     Minimises T_g(0) over the horizon ``scenario.simulation.duration`` subject
-    to the model (frozen T_g: the paper's assumption; no burners), z >= 0
-    after release, z >= height + margin over each obstacle's span and
-    ambient <= T_g <= ``max_envelope_temperature``. The rest of the release
-    state is the scenario's; its own envelope temperature and burn schedule
-    are ignored (burners stay off).
+    to the model, z >= 0 after release, z >= height + margin over each
+    obstacle's span and ambient <= T_g <= ``max_envelope_temperature``. The
+    rest of the release state is the scenario's; its own envelope
+    temperature and burn schedule are ignored.
+
+    Without burners (the default; frozen T_g is the paper's assumption)
+    the release temperature is the only decision and the burners stay off.
+    With ``burners_allowed`` (``open_envelope`` and installed burners) the burner
+    fraction q(t) after ``reaction_delay`` is a decision too, as in
+    :func:`launchopt.ocp.min_fuel`, and the objective is
+    T_g(0) + ``fuel_weight`` * propane: the propane term only breaks the tie
+    among the schedules that achieve the least release temperature (see
+    :data:`launchopt.ocp.fuel.DEFAULT_FUEL_WEIGHT`). The result then also
+    has the schedule, its fuel and a pilot plan.
 
     Parameters
     ----------
@@ -194,6 +212,18 @@ def min_launch_temperature(
     ipopt_options : mapping, optional
         Extra Ipopt options (``{"ipopt.max_iter": 50}``); they are part of the
         cached solver's key.
+    burners_allowed : bool
+        Whether q(t) is a decision (the YAML's ``optimize.burners_allowed``,
+        default false); it needs installed burners and the ``open_envelope``
+        heat balance (ParameterError otherwise).
+    reaction_delay : float
+        With burners: burners unavailable before this time. [s]
+    fuel_weight : float
+        With burners: kelvin of release temperature one kilogram of propane counts for. [K/kg]
+    min_final_height, min_final_climb_rate : float, optional
+        With burners: terminal requirements at the horizon. [m], [m/s]
+    min_burn, plan_resolution : float
+        With burners: shortest burn and time grid of the pilot plan. [s]
 
     Returns
     -------
@@ -217,9 +247,24 @@ def min_launch_temperature(
     scenario = replace(scenario, burners=replace(scenario.burners, schedule=()))
     if max_envelope_temperature is None:
         max_envelope_temperature = scenario.thermal.never_exceed_temperature
-    _check_inputs(scenario, clearance, max_envelope_temperature, intervals)
+    check_inputs(scenario, clearance, max_envelope_temperature, intervals)
     max_envelope_temperature = float(max_envelope_temperature)
     solver_options = tuple(sorted({**_DEFAULT_IPOPT, **dict(ipopt_options or {})}.items()))
+    if not isinstance(burners_allowed, bool):
+        raise ParameterError("burners_allowed", f"expected True or False, got {burners_allowed!r}")
+    if burners_allowed:
+        final_bounds = burner_inputs(scenario, reaction_delay, min_final_height, min_final_climb_rate, min_burn)
+        if isinstance(fuel_weight, bool) or not isinstance(fuel_weight, (int, float)) or not 0.0 <= fuel_weight < 1.0:
+            raise ParameterError("fuel_weight", f"expected a number in [0, 1) K/kg, got {fuel_weight!r}")
+        solved = solve_with_burners(
+            scenario, clearance, objective=LaunchObjective.RELEASE_TEMPERATURE, max_temperature=max_envelope_temperature,
+            reaction_delay=float(reaction_delay), intervals=intervals, scheme=collocation_scheme(method, degree),
+            smooth_abs=smooth_abs, solver_options=solver_options, final_bounds=final_bounds, fuel_weight=float(fuel_weight),
+        )
+        return _burning_result(scenario, clearance, max_envelope_temperature, float(reaction_delay), tolerance, solved,
+                               final_bounds, min_burn, plan_resolution)
+    if min_final_height is not None or min_final_climb_rate is not None:
+        raise ParameterError("min_final_height", "terminal requirements need the burners (burners_allowed)")
     problem, plan, solution, build_time = _solve(
         scenario, clearance, max_envelope_temperature, intervals, collocation_scheme(method, degree), smooth_abs, solver_options
     )
@@ -239,7 +284,7 @@ def min_launch_temperature(
         launch_temperature=temperature if finite else math.nan,
         max_envelope_temperature=max_envelope_temperature,
         clearance=clearance,
-        collocation=_collocation_trajectory(problem, plan, solution.variables) if finite else None,
+        collocation=collocation_trajectory(problem, plan, solution.variables) if finite else None,
         iterations=solution.iterations,
         solve_time=solution.solve_time,
         build_time=build_time,

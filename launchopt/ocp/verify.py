@@ -9,7 +9,13 @@ sample,
 - the ground: z >= 0 over the whole horizon after release;
 - each obstacle: z >= height + margin wherever x is over its span (a line
   obstacle at the instant x crosses it, interpolated between samples);
-- the envelope: T_g <= the never-exceed temperature.
+- the envelope: T_g <= the never-exceed temperature;
+- optional terminal requirements: z(T) >= a least final height and
+  v_z(T) >= a least final climb rate.
+
+:func:`check_flight` does the checking on any sampled flight; the
+re-simulation of a burner fraction q(t) that is not a schedule of whole
+burners is :func:`launchopt.ocp.schedule.verify_schedule`.
 
 The re-simulation stops at the first ground contact (``ground.after_contact``
 is set to ``stop``: the penalty ground model would make the balloon bounce).
@@ -35,13 +41,24 @@ from ..simulate import simulate
 from ..trajectory import SimulationStatus, Trajectory
 from .flight import free_flight
 
-__all__ = ["CheckKind", "ConstraintCheck", "Verification", "verify_launch", "HEIGHT_TOLERANCE", "TEMPERATURE_TOLERANCE"]
+__all__ = [
+    "CheckKind",
+    "ConstraintCheck",
+    "Verification",
+    "check_flight",
+    "verify_launch",
+    "HEIGHT_TOLERANCE",
+    "TEMPERATURE_TOLERANCE",
+    "CLIMB_RATE_TOLERANCE",
+]
 
 #: Default tolerance on every height constraint in the re-simulation: 1 cm, two orders of magnitude
 #: below what a pilot can judge and far above the collocation error of a converged optimum. [m]
 HEIGHT_TOLERANCE = 0.01
 #: Default tolerance on the never-exceed temperature (Ipopt may relax bounds by ~1e-8 relative). [K]
 TEMPERATURE_TOLERANCE = 1e-3
+#: Default tolerance on the final climb rate (1 mm/s: invisible on a variometer). [m/s]
+CLIMB_RATE_TOLERANCE = 1e-3
 
 
 class CheckKind(str, Enum):
@@ -50,6 +67,11 @@ class CheckKind(str, Enum):
     GROUND = "ground"
     OBSTACLE = "obstacle"
     TEMPERATURE = "temperature"
+    FINAL_HEIGHT = "final_height"  #: z at the horizon (a height check)
+    FINAL_CLIMB_RATE = "final_climb_rate"  #: v_z at the horizon, in m/s (not a height check)
+
+
+_HEIGHT_KINDS = (CheckKind.GROUND, CheckKind.OBSTACLE, CheckKind.FINAL_HEIGHT)
 
 
 @dataclass(frozen=True)
@@ -63,7 +85,8 @@ class ConstraintCheck:
     kind : CheckKind
         What it is.
     required : float
-        Least height [m] (ground, obstacles) or highest temperature [K].
+        Least height [m] (ground, obstacles, final height), highest
+        temperature [K] or least final climb rate [m/s].
     achieved : float or None
         Least height over the span [m] (for the ground: while descending, or
         the lowest point if below ground), or the highest temperature [K];
@@ -97,6 +120,10 @@ class ConstraintCheck:
         """The check in plain words, with its numbers."""
         if self.kind is CheckKind.TEMPERATURE:
             return f"envelope temperature reaches {self.achieved:.2f} K for at most {self.required:.2f} K"
+        if self.kind is CheckKind.FINAL_HEIGHT:
+            return f"final height {self.achieved:.2f} m for at least {self.required:.2f} m"
+        if self.kind is CheckKind.FINAL_CLIMB_RATE:
+            return f"final climb rate {self.achieved:.3f} m/s for at least {self.required:.3f} m/s"
         if self.kind is CheckKind.GROUND and self.achieved is None:
             return "ground: the balloon never descends after release"
         if self.achieved is None:
@@ -120,7 +147,8 @@ class Verification:
     clears : bool
         Every check passed within its tolerance.
     max_violation : float
-        Worst height violation over the ground and the obstacles, 0 when none. [m]
+        Worst height violation over the ground, the obstacles and the final
+        height, 0 when none. [m]
     temperature_violation : float
         Excess of the envelope temperature over the never-exceed value, 0 when none. [K]
     tolerance : float
@@ -139,6 +167,8 @@ class Verification:
         continuation began. [s]
     message : str
         Plain-words verdict.
+    climb_rate_violation : float
+        Shortfall of the final climb rate, 0 when none or not required. [m/s]
     """
 
     clears: bool
@@ -153,6 +183,7 @@ class Verification:
     z: np.ndarray
     continued_from: float | None
     message: str
+    climb_rate_violation: float = 0.0
 
     def check(self, name: str) -> ConstraintCheck | None:
         """The check named ``name`` (an obstacle's name, ``"ground"``), or None."""
@@ -165,7 +196,7 @@ class Verification:
     @property
     def tightest(self) -> ConstraintCheck | None:
         """The height check with the least slack (the active one at an optimum)."""
-        heights = [c for c in self.checks if c.kind is not CheckKind.TEMPERATURE and c.achieved is not None]
+        heights = [c for c in self.checks if c.kind in _HEIGHT_KINDS and c.achieved is not None]
         return min(heights, key=lambda c: c.slack) if heights else None
 
 
@@ -206,6 +237,89 @@ def _ground_check(z: np.ndarray, vz: np.ndarray, tolerance: float, finite: bool)
     return ConstraintCheck("ground", CheckKind.GROUND, 0.0, achieved, violation, violation <= tolerance, "after release")
 
 
+def check_flight(
+    t: np.ndarray,
+    states: np.ndarray,
+    state_names: tuple[str, ...],
+    clearance: ClearanceRequirement,
+    max_envelope_temperature: float,
+    *,
+    tolerance: float = HEIGHT_TOLERANCE,
+    temperature_tolerance: float = TEMPERATURE_TOLERANCE,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
+    climb_rate_tolerance: float = CLIMB_RATE_TOLERANCE,
+    trajectory: Trajectory | None = None,
+    continued_from: float | None = None,
+) -> Verification:
+    """Check a sampled flight (release to horizon) against every constraint.
+
+    Parameters
+    ----------
+    t, states : numpy.ndarray
+        Samples (len(t) x n_states) over the whole horizon, ground-free past
+        any contact. [s], [SI]
+    state_names : tuple of str
+        Names of the state columns.
+    clearance : ClearanceRequirement
+        Obstacles and margin.
+    max_envelope_temperature : float
+        Never-exceed envelope temperature. [K]
+    tolerance, temperature_tolerance, climb_rate_tolerance : float
+        Allowed violations. [m], [K], [m/s]
+    min_final_height, min_final_climb_rate : float, optional
+        Terminal requirements, checked on the last sample. [m], [m/s]
+    trajectory, continued_from
+        Stored in the result as they are (see :class:`Verification`).
+    """
+    names = tuple(state_names)
+    x, z, tg, vz = (states[:, names.index(n)] for n in ("x", "z", "Tg", "vz"))
+    finite = bool(np.all(np.isfinite(states)))
+
+    def bounded_check(name, kind, required, achieved, where, allowed=tolerance):
+        if not finite:
+            return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)
+        violation = 0.0 if achieved is None else max(0.0, required - achieved)
+        return ConstraintCheck(name, kind, required, achieved, violation, violation <= allowed, where)
+
+    checks = [_ground_check(z, vz, tolerance, finite)]
+    for obstacle, required in zip(clearance.obstacles, clearance.required_heights()):
+        where = f"at {obstacle.distance:g} m" if obstacle.is_line else f"at {obstacle.distance:g}-{obstacle.far_edge:g} m"
+        checks.append(bounded_check(obstacle.name, CheckKind.OBSTACLE, required, achieved_clearance(obstacle, x, z), where))
+    if min_final_height is not None:
+        checks.append(bounded_check("final height", CheckKind.FINAL_HEIGHT, float(min_final_height), float(z[-1]), f"at {t[-1]:g} s"))
+    climb_rate_violation = 0.0
+    if min_final_climb_rate is not None:
+        check = bounded_check("final climb rate", CheckKind.FINAL_CLIMB_RATE, float(min_final_climb_rate), float(vz[-1]),
+                              f"at {t[-1]:g} s", climb_rate_tolerance)
+        climb_rate_violation = check.violation
+        checks.append(check)
+    hottest = float(np.max(tg))
+    temperature_violation = max(0.0, hottest - max_envelope_temperature) if finite else math.inf
+    checks.append(ConstraintCheck("envelope temperature", CheckKind.TEMPERATURE, max_envelope_temperature, hottest,
+                                  temperature_violation, temperature_violation <= temperature_tolerance))
+    max_violation = max(c.violation for c in checks if c.kind in _HEIGHT_KINDS)
+    clears = all(c.passed for c in checks)
+    if clears:
+        approached = [c for c in checks if c.kind in _HEIGHT_KINDS and c.achieved is not None]
+        tight = min(approached, key=lambda c: c.slack).describe() if approached else "none approached"
+        message = f"re-simulation clears every constraint (worst violation {max_violation:.1e} m); tightest: {tight}"
+    else:
+        message = "re-simulation violates: " + "; ".join(c.describe() for c in checks if not c.passed)
+    if continued_from is not None:
+        message += f" (ground contact at {continued_from:.2f} s, checked on past the ground)"
+    return Verification(clears, max_violation, temperature_violation, tolerance, temperature_tolerance, tuple(checks),
+                        trajectory, t, x, z, continued_from, message, climb_rate_violation)
+
+
+def failed_verification(message: str, tolerance: float = HEIGHT_TOLERANCE,
+                        temperature_tolerance: float = TEMPERATURE_TOLERANCE) -> Verification:
+    """The verdict on a flight that could not be re-simulated."""
+    empty = np.zeros(0)
+    return Verification(False, math.inf, math.inf, tolerance, temperature_tolerance, (), None, empty, empty, empty, None,
+                        f"re-simulation failed: {message}", math.inf)
+
+
 def verify_launch(
     scenario: Scenario,
     clearance: ClearanceRequirement,
@@ -216,13 +330,16 @@ def verify_launch(
     step: float = 0.01,
     rtol: float = 1e-10,
     atol: float = 1e-10,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
 ) -> Verification:
     """Re-simulate ``scenario`` and check the ground, the obstacles and the envelope temperature.
 
     Parameters
     ----------
     scenario : Scenario
-        The launch to check (e.g. with the optimal release temperature). Its
+        The launch to check (e.g. with the optimal release temperature, or a
+        pilot burn plan as its ``burners.schedule``). Its
         ``simulation.duration`` is the horizon.
     clearance : ClearanceRequirement
         Obstacles and margin.
@@ -236,45 +353,20 @@ def verify_launch(
         Output step of the re-simulation; constraints are checked on it. [s]
     rtol, atol : float
         cvodes tolerances of the re-simulation. [-]
+    min_final_height, min_final_climb_rate : float, optional
+        Terminal requirements. [m], [m/s]
 
     Returns
     -------
     Verification
         Never raises for a failed integration: that is a failed verification.
     """
-    empty = np.zeros(0)
     try:
         trajectory, t, states, continued_from = _judge_flight(scenario, step, rtol, atol)
     except SolverError as exc:
-        return Verification(False, math.inf, math.inf, tolerance, temperature_tolerance, (), None, empty, empty, empty, None,
-                            f"re-simulation failed: {exc}")
-    names = trajectory.state_names
-    x, z, tg = (states[:, names.index(n)] for n in ("x", "z", "Tg"))
-    finite = bool(np.all(np.isfinite(states)))
-
-    def height_check(name, kind, required, achieved, where):
-        if not finite:
-            return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)
-        violation = 0.0 if achieved is None else max(0.0, required - achieved)
-        return ConstraintCheck(name, kind, required, achieved, violation, violation <= tolerance, where)
-
-    checks = [_ground_check(z, states[:, names.index("vz")], tolerance, finite)]
-    for obstacle, required in zip(clearance.obstacles, clearance.required_heights()):
-        where = f"at {obstacle.distance:g} m" if obstacle.is_line else f"at {obstacle.distance:g}-{obstacle.far_edge:g} m"
-        checks.append(height_check(obstacle.name, CheckKind.OBSTACLE, required, achieved_clearance(obstacle, x, z), where))
-    hottest = float(np.max(tg))
-    temperature_violation = max(0.0, hottest - max_envelope_temperature) if finite else math.inf
-    checks.append(ConstraintCheck("envelope temperature", CheckKind.TEMPERATURE, max_envelope_temperature, hottest,
-                                  temperature_violation, temperature_violation <= temperature_tolerance))
-    max_violation = max(c.violation for c in checks if c.kind is not CheckKind.TEMPERATURE)
-    clears = all(c.passed for c in checks)
-    if clears:
-        approached = [c for c in checks if c.kind is not CheckKind.TEMPERATURE and c.achieved is not None]
-        tight = min(approached, key=lambda c: c.slack).describe() if approached else "none approached"
-        message = f"re-simulation clears every constraint (worst violation {max_violation:.1e} m); tightest: {tight}"
-    else:
-        message = "re-simulation violates: " + "; ".join(c.describe() for c in checks if not c.passed)
-    if continued_from is not None:
-        message += f" (ground contact at {continued_from:.2f} s, checked on past the ground)"
-    return Verification(clears, max_violation, temperature_violation, tolerance, temperature_tolerance, tuple(checks),
-                        trajectory, t, x, z, continued_from, message)
+        return failed_verification(str(exc), tolerance, temperature_tolerance)
+    return check_flight(
+        t, states, trajectory.state_names, clearance, max_envelope_temperature, tolerance=tolerance,
+        temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
+        min_final_climb_rate=min_final_climb_rate, trajectory=trajectory, continued_from=continued_from,
+    )

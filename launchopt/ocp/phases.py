@@ -1,0 +1,167 @@
+"""Phases of a launch: obstacle edges crossed and fixed times (the reaction delay) as boundaries.
+
+Obstacle spans
+--------------
+The downwind distance x is a state, so "z >= h + margin while x is over the
+span" is a constraint on an unknown stretch of time. We make that stretch
+exact: every obstacle edge the flight reaches is a *phase boundary* whose
+time is free, and the boundary node's x is pinned to the edge's distance
+(a line obstacle has one boundary, a wide one two). Then
+
+- a line obstacle is the lower bound z >= h + margin on one node, and
+- a wide obstacle is the lower bound z >= h + margin on every node and
+  collocation point of the phase between its two edges,
+
+and the phase durations sum to the horizon. Every obstacle constraint is a
+plain variable bound (so Ipopt never linearises an indicator, and changing a
+distance or a height changes numbers, not the built solver). This assumes x
+increases with time, which holds for a balloon released from rest or moving
+downwind (v_x = w - u > 0 after release); the verification re-simulates and
+checks the spans on the integrator's samples whatever x does.
+
+An edge the flight does not reach within the horizon is not a boundary: the
+obstacle (or the rest of a wide one) lies beyond the horizon. The plan is
+made on the initial-guess flight at the never-exceed temperature, the one
+that drifts furthest (least inertial mass, Eq. 4), so an optimum cannot
+reach an edge the plan left out. The converse is a known limit: an edge the
+guess crosses only in the last moments may be out of reach of a cooler
+optimum, and the pinned crossing then forces a hotter (safe-side) answer or
+an infeasible NLP. Moving the horizon a few seconds settles such a case.
+
+A *fixed-time* boundary (the end of the burners' reaction delay) is a
+phase boundary too, but its time is pinned, not its distance: the
+durations of the phases before it sum to the given time (a linear
+constraint), so the controls of the intervals before it can be held at 0
+by their bounds. The boundaries are ordered by their times along the guess;
+as the guess is the flight that drifts furthest, an obstacle it crosses
+after the delay is crossed after the delay by every other flight.
+
+Intervals are shared among the phases in proportion to the guess's phase
+durations (at least two each), so the structure, and with it the cached
+solver, changes only when that rounding does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..obstacles import ClearanceRequirement
+
+__all__ = ["MIN_PHASE_DURATION", "Edge", "Boundary", "PhasePlan", "plan_phases"]
+
+MIN_PHASE_DURATION = 1e-3  #: [s] keeps every interval length positive
+
+
+class Edge(str, Enum):
+    """Which edge of an obstacle a phase boundary is."""
+
+    LINE = "line"  #: the single crossing of a zero-width obstacle
+    NEAR = "near"  #: entering a wide obstacle's span
+    FAR = "far"  #: leaving it
+    TIME = "time"  #: not an edge: a boundary at a fixed time (the burners' reaction delay)
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """A phase boundary: the flight crosses ``distance`` (an edge of obstacle ``obstacle``),
+    or, for ``Edge.TIME``, the clock reaches ``guess_time`` (fixed; obstacle None, distance NaN)."""
+
+    obstacle: int | None  #: index into ClearanceRequirement.obstacles (None for a fixed time)
+    edge: Edge
+    distance: float  #: [m]
+    required_height: float  #: height + margin of the obstacle (0 for a fixed time) [m]
+    guess_time: float  #: crossing time along the initial guess; the time itself for Edge.TIME [s]
+
+    @property
+    def fixed_time(self) -> bool:
+        return self.edge is Edge.TIME
+
+
+@dataclass(frozen=True)
+class PhasePlan:
+    """Phases between the reached obstacle edges, and the intervals of each.
+
+    Phase k runs from boundary k - 1 (or release) to boundary k (or the
+    horizon); ``span[k]`` is the obstacle it flies over, if any.
+    """
+
+    boundaries: tuple[Boundary, ...]
+    intervals: tuple[int, ...]
+    span: tuple[int | None, ...]
+
+    @property
+    def n_intervals(self) -> int:
+        return sum(self.intervals)
+
+    @property
+    def node_offsets(self) -> tuple[int, ...]:
+        """Index of each phase's first node (and, last, of the final node)."""
+        return tuple(int(v) for v in np.concatenate([[0], np.cumsum(self.intervals)]))
+
+    def boundary_node(self, k: int) -> int:
+        """Node index of boundary k (the end of phase k)."""
+        return self.node_offsets[k + 1]
+
+    @property
+    def fixed_boundaries(self) -> tuple[int, ...]:
+        """Indices of the boundaries at a fixed time."""
+        return tuple(k for k, b in enumerate(self.boundaries) if b.fixed_time)
+
+
+def plan_phases(
+    clearance: ClearanceRequirement, t: np.ndarray, x: np.ndarray, n_intervals: int, min_intervals: int = 2,
+    fixed_times: tuple[float, ...] = (),
+) -> PhasePlan:
+    """Phase boundaries at the obstacle edges reached along a guess flight, and intervals per phase.
+
+    Parameters
+    ----------
+    clearance : ClearanceRequirement
+        Obstacles and margin.
+    t, x : numpy.ndarray
+        Guess flight: times and downwind distances, x increasing. [s], [m]
+    n_intervals : int
+        Total collocation intervals, shared out in proportion to the guess's phase durations.
+    min_intervals : int
+        Fewest intervals in any phase.
+    fixed_times : tuple of float
+        Times in (0, horizon) that are phase boundaries too (Edge.TIME). [s]
+    """
+    horizon = float(t[-1])
+    boundaries = []
+    for index, (obstacle, required) in enumerate(zip(clearance.obstacles, clearance.required_heights())):
+        edges = [(Edge.LINE, obstacle.distance)] if obstacle.is_line else [(Edge.NEAR, obstacle.distance), (Edge.FAR, obstacle.far_edge)]
+        for edge, distance in edges:
+            if x[-1] > distance:
+                k = int(np.argmax(x > distance))  # first sample beyond the edge (x[0] < distance is checked by the caller)
+                crossing = t[k - 1] + (t[k] - t[k - 1]) * (distance - x[k - 1]) / (x[k] - x[k - 1])
+                boundaries.append(Boundary(index, edge, float(distance), float(required), float(crossing)))
+    for time_ in fixed_times:
+        if not 0.0 < time_ < horizon:
+            raise ParameterError("fixed_times", f"expected times in (0, {horizon:g}) s, got {time_:g} s")
+        boundaries.append(Boundary(None, Edge.TIME, math.nan, 0.0, float(time_)))
+    boundaries.sort(key=lambda b: b.guess_time)  # stable: a fixed time after an edge it coincides with
+    times = np.array([0.0] + [b.guess_time for b in boundaries] + [horizon])
+    durations = np.maximum(np.diff(times), MIN_PHASE_DURATION)
+    n_phases = len(durations)
+    if n_intervals < min_intervals * n_phases:
+        raise ParameterError("intervals", f"expected at least {min_intervals * n_phases} for {n_phases} phases, got {n_intervals}")
+    share = n_intervals * durations / durations.sum()
+    counts = np.maximum(min_intervals, np.floor(share)).astype(int)
+    while counts.sum() < n_intervals:  # largest remainder first
+        counts[int(np.argmax(share - counts))] += 1
+    while counts.sum() > n_intervals:
+        counts[int(np.argmax(np.where(counts > min_intervals, counts - share, -np.inf)))] -= 1
+    span, inside = [None] * n_phases, None
+    for k, boundary in enumerate(boundaries):  # a fixed time inside a wide obstacle keeps the span
+        if boundary.edge is Edge.NEAR:
+            inside = boundary.obstacle
+        elif boundary.edge is Edge.FAR:
+            inside = None
+        span[k + 1] = inside
+    return PhasePlan(tuple(boundaries), tuple(int(c) for c in counts), tuple(span))

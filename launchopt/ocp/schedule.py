@@ -1,0 +1,260 @@
+"""Burner fraction q(t) held piecewise constant, its re-simulation, and the hottest flight allowed.
+
+A :class:`BurnerSchedule` is what the NLPs choose: q in [0, 1] of the
+installed power ``burners.count * burners.power``, constant over each
+collocation interval. It is not a schedule of whole burners (a
+:class:`launchopt.params.Burn` list), so :func:`launchopt.simulate` cannot
+run it; :func:`simulate_schedule` does, with one cvodes call per interval
+through :func:`launchopt.simulate.integrate` (a multi-point cvodes call with
+piecewise-constant controls fails its error test at the jumps, casadi issue
+#3189; restarting at each interval edge does not). Like the NLP, it has no
+ground model: a flight that goes below z = 0 shows how far.
+
+:func:`hottest_schedule` is the flight that heats as hard as allowed: burners
+off during the reaction delay, then full power until T_g reaches the
+never-exceed temperature, then just the power that holds it there. A hotter
+envelope lifts more and weighs less at every instant, so that flight is the
+initial guess of the burner NLPs (it drifts furthest: every obstacle edge
+another flight reaches, it reaches first) and their diagnosis when they fail
+(if even it violates a constraint, no schedule can meet it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis import closed_forms
+from ..errors import SolverError
+from ..model import build_model, model_options
+from ..obstacles import ClearanceRequirement
+from ..params import Burners, Method, Scenario
+from ..simulate import grid_function, integrate
+from ..trajectory import SimulationStatus, Trajectory
+from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_flight, failed_verification
+
+__all__ = ["BurnerSchedule", "simulate_schedule", "verify_schedule", "hottest_schedule"]
+
+_HOLD_MARGIN = 0.01  # [K] the hottest flight holds T_g this far below the limit (RK4 step error is ~1e-5 K)
+
+
+def _readonly(values) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class BurnerSchedule:
+    """q(t) = ``fractions[k]`` on [``edges[k]``, ``edges[k + 1]``), k = 0..n - 1.
+
+    Attributes
+    ----------
+    edges : numpy.ndarray
+        n + 1 increasing times from release to the horizon. [s]
+    fractions : numpy.ndarray
+        n burner fractions in [0, 1] (values within 1e-6 outside, as Ipopt
+        returns them, are clipped). [-]
+    """
+
+    edges: np.ndarray
+    fractions: np.ndarray
+
+    def __post_init__(self):
+        edges = np.asarray(self.edges, dtype=float).ravel()
+        fractions = np.asarray(self.fractions, dtype=float).ravel()
+        if edges.size != fractions.size + 1 or fractions.size == 0:
+            raise ValueError(f"expected n + 1 edges for n fractions, got {edges.size} edges and {fractions.size} fractions")
+        if not (np.all(np.isfinite(edges)) and np.all(np.isfinite(fractions))):
+            raise ValueError("expected finite edges and fractions")
+        if np.any(np.diff(edges) < 0.0):
+            raise ValueError("expected non-decreasing edges")
+        if np.any(fractions < -1e-6) or np.any(fractions > 1.0 + 1e-6):
+            raise ValueError(f"expected fractions in [0, 1], got {fractions.min():g} to {fractions.max():g}")
+        object.__setattr__(self, "edges", _readonly(edges))
+        object.__setattr__(self, "fractions", _readonly(np.clip(fractions, 0.0, 1.0)))
+
+    @classmethod
+    def off(cls, duration: float) -> "BurnerSchedule":
+        """Burners off from 0 to ``duration``."""
+        return cls(np.array([0.0, duration]), np.zeros(1))
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Interval lengths. [s]"""
+        return np.diff(self.edges)
+
+    @property
+    def full_power_seconds(self) -> float:
+        """Integral of q over the schedule: seconds at the full installed power. [s]"""
+        return float(np.sum(self.fractions * self.lengths))
+
+    def fuel(self, burners: Burners) -> float:
+        """Propane burnt: full-power seconds * installed power / heating value. [kg]"""
+        return self.full_power_seconds * burners.installed_power / burners.fuel_heating_value
+
+    def at(self, times) -> np.ndarray:
+        """q at ``times`` (each interval holds its value from its start; the last one to the end). [-]"""
+        k = np.clip(np.searchsorted(self.edges, np.asarray(times, dtype=float), side="right") - 1, 0, self.fractions.size - 1)
+        return self.fractions[k]
+
+    def cumulative(self) -> np.ndarray:
+        """Full-power seconds burnt by each edge (n + 1 values, from 0). [s]"""
+        return np.concatenate([[0.0], np.cumsum(self.fractions * self.lengths)])
+
+    def describe(self, threshold: float = 1e-3) -> str:
+        """Where it burns, in words: ``"q = 1 over 0.00-2.31 s; q 0.02-0.25 over 40.1-60.0 s"``."""
+        on = self.fractions > threshold
+        parts, k = [], 0
+        while k < on.size:
+            if not on[k]:
+                k += 1
+                continue
+            j = k
+            while j + 1 < on.size and on[j + 1]:
+                j += 1
+            low, high = self.fractions[k : j + 1].min(), self.fractions[k : j + 1].max()
+            level = f"q = {high:.2f}" if high - low < 0.01 else f"q {low:.2f}-{high:.2f}"
+            parts.append(f"{level} over {self.edges[k]:.2f}-{self.edges[j + 1]:.2f} s")
+            k = j + 1
+        return "; ".join(parts) if parts else "burners off"
+
+
+def simulate_schedule(scenario: Scenario, schedule: BurnerSchedule, *, step: float = 0.01, rtol: float = 1e-10,
+                      atol: float = 1e-10) -> Trajectory:
+    """Integrate the scenario's model (no ground) under ``schedule``, one cvodes call per interval.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The launch; its release state (``launch``) is the initial state, its
+        own burn schedule is ignored.
+    schedule : BurnerSchedule
+        q(t) from release (edges[0] = 0) to the horizon.
+    step : float
+        Longest output step: each interval is cut into the same number of
+        equal steps, enough for its longest one. [s]
+    rtol, atol : float
+        cvodes tolerances. [-]
+
+    Returns
+    -------
+    Trajectory
+        Every interval edge is a sample. Status COMPLETED whatever the
+        height: below z = 0 the flight goes on without a ground.
+
+    Raises
+    ------
+    SolverError
+        cvodes failed or produced non-finite values.
+    """
+    options = model_options(scenario)
+    model = build_model(options)
+    p = model.parameters(scenario)
+    state = model.scenario_initial_state(scenario)
+    lengths = schedule.lengths
+    per_interval = max(1, math.ceil(float(lengths.max()) / step - 1e-9))
+    times, states = [np.array([schedule.edges[0]])], [state[None, :]]
+    for k, length in enumerate(lengths):
+        if length <= 0.0:
+            continue
+        h = length / per_interval
+        controls = np.full((model.n_controls, per_interval), schedule.fractions[k])
+        try:
+            piece = integrate(options, Method.CVODES, state, controls, p, h, rtol, atol)
+        except RuntimeError as exc:
+            raise SolverError(f"re-simulation of the burner schedule failed in {schedule.edges[k]:.3f}-{schedule.edges[k + 1]:.3f} s",
+                              status="integrator_error") from exc
+        if not np.all(np.isfinite(piece)):
+            raise SolverError("re-simulation of the burner schedule: non-finite states", status="non_finite")
+        segment_times = schedule.edges[k] + h * np.arange(1, per_interval + 1)
+        segment_times[-1] = schedule.edges[k + 1]
+        times.append(segment_times)
+        states.append(piece)
+        state = piece[-1]
+    t, x = np.concatenate(times), np.vstack(states)
+    q = schedule.at(t)[:, None]
+    outputs = np.asarray(model.outputs.map(len(t))(x.T, q.T, p)).T
+    if not np.all(np.isfinite(outputs)):
+        raise SolverError("re-simulation of the burner schedule: non-finite outputs", status="non_finite")
+    forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch, model.wind_speed(scenario.launch.height, p))
+    return Trajectory(
+        t=t, states=x, controls=q, outputs=outputs, state_names=model.state_names, control_names=model.control_names,
+        output_names=model.output_names, scenario=scenario, method=Method.CVODES, step=float(lengths.max() / per_interval),
+        status=SimulationStatus.COMPLETED,
+        message=f"burner schedule re-simulated by cvodes, {lengths.size} intervals restarted at each edge, no ground model",
+        closed_form=forms,
+    )
+
+
+def verify_schedule(
+    scenario: Scenario,
+    schedule: BurnerSchedule,
+    clearance: ClearanceRequirement,
+    max_envelope_temperature: float,
+    *,
+    tolerance: float = HEIGHT_TOLERANCE,
+    temperature_tolerance: float = TEMPERATURE_TOLERANCE,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
+    step: float = 0.01,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+) -> Verification:
+    """Re-simulate ``schedule`` (:func:`simulate_schedule`) and check every constraint on its samples.
+
+    The same checks as :func:`launchopt.ocp.verify.verify_launch`; never
+    raises for a failed integration (that is a failed verification).
+    """
+    try:
+        trajectory = simulate_schedule(scenario, schedule, step=step, rtol=rtol, atol=atol)
+    except SolverError as exc:
+        return failed_verification(str(exc), tolerance, temperature_tolerance)
+    return check_flight(
+        trajectory.t, trajectory.states, trajectory.state_names, clearance, max_envelope_temperature,
+        tolerance=tolerance, temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
+        min_final_climb_rate=min_final_climb_rate, trajectory=trajectory,
+    )
+
+
+def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burners_from: float = 0.0,
+                     step: float = 0.1) -> tuple[BurnerSchedule, np.ndarray, np.ndarray]:
+    """Burners off until ``burners_from``, then as much heat as T_g <= the limit allows.
+
+    Each step of length ``step`` gets the q (clipped to [0, 1]) whose
+    predicted T_g at the step's end is the limit less 0.01 K: the heat
+    balance is affine in q, dT_g/dt = a + b q. The flight is integrated by
+    RK4 on the same steps (no ground model).
+
+    Returns
+    -------
+    schedule : BurnerSchedule
+        q per step. [-]
+    t, states : numpy.ndarray
+        The RK4 flight at the step edges (len(t) x n_states). [s], [SI]
+    """
+    options = model_options(scenario)
+    model = build_model(options)
+    p = model.parameters(scenario)
+    duration = scenario.simulation.duration
+    n_steps = max(1, math.ceil(duration / step - 1e-9))
+    h = duration / n_steps
+    advance = grid_function(options, Method.RK4, 1)
+    it = model.state_index("Tg")
+    target = max_envelope_temperature - _HOLD_MARGIN
+    t = h * np.arange(n_steps + 1)
+    states = np.zeros((n_steps + 1, model.n_states))
+    states[0] = model.scenario_initial_state(scenario)
+    fractions = np.zeros(n_steps)
+    for k in range(n_steps):
+        x = states[k]
+        if t[k] >= burners_from - 1e-9 and model.n_controls:
+            a = float(model.rhs(x, 0.0, p)[it])
+            b = float(model.rhs(x, 1.0, p)[it]) - a
+            fractions[k] = 0.0 if b <= 0.0 else float(np.clip(((target - x[it]) / h - a) / b, 0.0, 1.0))
+        states[k + 1] = np.asarray(advance(x, fractions[k], p, h)).ravel()
+    if not np.all(np.isfinite(states)):
+        raise SolverError("hottest flight: non-finite states", status="non_finite")
+    return BurnerSchedule(t, fractions), t, states
