@@ -14,6 +14,7 @@ from .params import Balloon, Launch, Method, Scenario, SimulationSettings, Site,
 from .optimize import optimize
 from .scenario import load_scenario
 from .simulate import simulate
+from .studies import simulate_many
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
 __version__ = "0.1.0"
@@ -40,4 +41,5 @@ __all__ = [
     "load_scenario",
     "optimize",
     "simulate",
+    "simulate_many",
 ]

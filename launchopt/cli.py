@@ -1,4 +1,4 @@
-"""Command line: ``launchopt simulate FILE --out DIR``, ``launchopt optimize FILE --out DIR``.
+"""Command line: ``launchopt simulate | optimize | study FILE --out DIR``.
 
 Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
 optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
@@ -73,6 +73,9 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
     opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     opt.add_argument("--quiet", action="store_true", help="print nothing on success")
+    from . import cli_study
+
+    cli_study.add_parser(commands)
     return parser
 
 
@@ -83,6 +86,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
+    if args.command == "study":
+        from . import cli_study
+
+        return cli_study.run(args)  # handles its own errors and exit codes
     try:
         return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
     except ScenarioError as exc:

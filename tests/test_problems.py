@@ -9,7 +9,8 @@ import pytest
 
 import launchopt
 
-PROBLEMS = sorted((Path(__file__).resolve().parents[1] / "problems").glob("*.yaml"))
+# study_*.yaml files add a study: block and are run (at reduced size) by tests/test_studies_*.py.
+PROBLEMS = sorted(p for p in (Path(__file__).resolve().parents[1] / "problems").glob("*.yaml") if not p.name.startswith("study_"))
 
 
 def test_there_are_examples():

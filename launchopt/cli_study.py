@@ -1,0 +1,135 @@
+"""Command line: ``launchopt study FILE --out DIR [--workers N] [--scheduler ADDRESS] [--resume]``.
+
+Wired into :mod:`launchopt.cli` with ``add_parser(commands)`` and, for the
+``study`` command, ``return cli_study.run(args)``. Exit codes as for the
+other commands: 0 every point succeeded; 1 the study is complete but some
+points failed (their rows say why); 2 bad input (study file, arguments, an
+output directory that is busy or holds another study); 3 a worker or the
+cluster was lost, or a point hit an internal error; 130 interrupted (Ctrl-C).
+After 3 or 130 the finished rows are saved: run again with ``--resume``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+__all__ = ["add_parser", "run"]
+
+EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+_DESCRIPTION = """\
+Run a study: a scenario file with a 'study:' block that varies dotted scenario keys over a
+grid (Cartesian product, last key fastest) or a Monte Carlo sample. Writes DIR/results.csv
+(one row per point in input order: inputs in SI, success, status, message, every summary
+field; failed points included), DIR/study.json (versions, seed, counts, event probability,
+timings) and PNG figures. See problems/study_*.yaml.
+"""
+
+_EPILOG = """\
+exit codes:
+  0    every point succeeded
+  1    the study is complete, but some points failed (see their rows)
+  2    bad input: study file, arguments, a busy --out without --resume/--force
+  3    a worker or the cluster was lost, or a point hit an internal error
+  130  interrupted (Ctrl-C)
+after 3 or 130 the finished rows are kept: run the same command with --resume.
+"""
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``study`` subcommand to an argparse subparsers object; returns its parser."""
+    parser = subparsers.add_parser(
+        "study",
+        help="run a sweep or Monte Carlo study and write results.csv, study.json and figures",
+        description=_DESCRIPTION,
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("file", metavar="FILE", help="study YAML file (a scenario with a 'study:' block)")
+    parser.add_argument("--out", metavar="DIR", required=True, help="output directory (new or empty, unless --resume or --force)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: the CPU count; 1 runs in this process)")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler (needs launchopt[dask])")
+    parser.add_argument("--resume", action="store_true", help="keep the rows already in DIR/results.csv and compute only the missing points")
+    parser.add_argument("--force", action="store_true", help="replace a non-empty output directory as a whole")
+    parser.add_argument("--chunk-size", type=int, metavar="N", help="points per work unit (default: about 4 per worker, at most 64)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and nothing printed on success")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the ``study`` subcommand for parsed ``args``; returns the exit code."""
+    from .errors import LaunchoptError, ScenarioError
+    from .output import OutputExistsError
+    from .studies import ExecutionError, ResultsMismatchError, load_study, run_study
+
+    for name in ("workers", "chunk_size"):
+        value = getattr(args, name, None)
+        if value is not None and value < 1:
+            print(f"launchopt: error: --{name.replace('_', '-')}: expected a whole number >= 1, got {value}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    executor = None
+    try:
+        study = load_study(args.file)
+        if args.scheduler:
+            from .studies import DaskExecutor
+
+            executor = DaskExecutor(args.scheduler)
+        start = time.perf_counter()
+        report = run_study(
+            study, args.out, executor=executor, workers=args.workers, resume=args.resume, force=args.force,
+            chunk_size=args.chunk_size, progress=False if args.quiet else None, figures=not args.no_plots,
+        )
+    except (ScenarioError, OutputExistsError, ResultsMismatchError) as exc:
+        print(f"launchopt: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ExecutionError as exc:
+        print(f"launchopt: failure: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    except KeyboardInterrupt:
+        print(f"launchopt: interrupted; the finished points are in {args.out}/results.csv: run again with --resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except LaunchoptError as exc:
+        print(f"launchopt: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"launchopt: error: cannot write output: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    finally:
+        if executor is not None:
+            executor.close()
+    if not args.quiet:
+        print(format_report(report, time.perf_counter() - start))
+    if report.internal_errors:
+        print(f"launchopt: {report.internal_errors} point(s) hit an internal error (status internal_error in results.csv); please report it", file=sys.stderr)
+        return EXIT_FAILURE
+    return EXIT_OK if report.failures == 0 else EXIT_NOT_SUCCESSFUL
+
+
+def format_report(report, seconds: float) -> str:
+    """A few lines on what a study run did and found."""
+    study = report.study
+    run_record = report.record["runs"][-1]
+    lines = [
+        f"{study.name}  [{study.task.name}, {study.kind.value}, {len(study)} points]",
+        f"  computed {report.computed} point(s), kept {report.reused} from an earlier run, in {seconds:.1f} s "
+        f"({run_record['executor']}, {run_record['workers']} worker(s))",
+        f"  {report.successes} succeeded, {report.failures} failed; status: "
+        + ", ".join(f"{status} {count}" for status, count in report.by_status.items()),
+    ]
+    if report.failures:
+        lines.append(f"  first failure: {report.first_failure}")
+    if report.estimate is not None and report.estimate.probability is not None:
+        e = report.estimate
+        lines.append(
+            f"  P({e.event.replace('_', ' ')}) = {e.probability:.3f} ({e.happened}/{e.trials}), "
+            f"{100 * e.confidence:g} % interval [{e.interval[0]:.3f}, {e.interval[1]:.3f}] (Wilson)"
+        )
+    for output, reason in report.record.get("figures_skipped", {}).items():
+        lines.append(f"  no figure of {output!r}: {reason}")
+    written = ["results.csv", "study.json", *(p.name for p in report.figures)]
+    lines.append(f"  wrote {report.directory}/: {', '.join(written)}")
+    return "\n".join(lines)

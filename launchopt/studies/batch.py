@@ -1,0 +1,338 @@
+"""``simulate_many``: many launches that differ only in parameters, in one vectorised call.
+
+The fixed-step grid Function of :mod:`launchopt.simulate` (``(x0, U, p, h) -> X``)
+is mapped over the points with ``Function.map``; the ground contact of every
+point that touches down is located by the same Illinois iteration as
+:func:`launchopt.simulate`, vectorised over the points. The columns carry the
+flat-summary names of ``results.csv``.
+
+Accuracy (tests/test_studies_batch.py): with RK4, ``simulate_many`` equals N
+separate ``simulate(..., method="rk4")`` calls to 1e-9 relative (measured: bit
+for bit). Against cvodes (rtol = atol = 1e-9) at the scenario's 0.1 s step the
+flight up to the first touchdown agrees to about 1e-6 (height, times,
+distances; also the touchdown speed with ``after_contact: stop``); after a
+touchdown with ``after_contact: continue`` the fixed step crosses the stiff
+penalty ground model and differs by up to 0.2 m/s in the touchdown speed and
+decimetres in the bounce.
+
+Speed (400 points of case U, wind 0-16 kn x 750-900 kg, one process): 1.7 ms
+per point, against 4.4 ms for ``simulate`` with RK4 in a loop (2.6x) and
+11.8 ms with cvodes (7x). A thread map (``map(N, "thread", 2)``) was slower
+than the serial map here; the parallelism is the study's processes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections import defaultdict
+from typing import Any, Mapping
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ParameterError, ScenarioError, SolverError
+from ..model import build_model, model_options
+from ..params import AfterContact, Method, Scenario, ThermalModel
+from ..scenario import SCHEMA
+from ..simulate import grid_function, simulate, step_function
+from .keys import KeyKind, resolve_key
+from .results import flatten
+
+__all__ = ["simulate_many", "BATCH_COLUMNS"]
+
+_SECTIONS = ("balloon", "site", "wind", "thermal", "burners", "distortion", "ground", "launch")
+_EVENT_TIME_TOLERANCE = 1e-9  # [s], as launchopt.simulate
+_FLOAT_COLUMNS = (
+    "wind_speed_m_s", "static_lift_N", "inert_weight_N", "initial_aero_lift_N", "envelope_temperature_K",
+    "max_height_m", "time_of_max_height_s", "distance_at_max_height_m",
+    "ground_contact_time_s", "ground_contact_distance_m", "ground_contact_vertical_speed_m_s",
+    "max_ground_penetration_m", "fuel_kg", "max_envelope_temperature_K",
+    "final_time_s", "final_distance_m", "final_height_m", "final_slip_speed_m_s", "final_vertical_speed_m_s",
+    "final_envelope_temperature_K", "final_fuel_kg",
+)
+_BOOL_COLUMNS = ("success", "lifted_off", "launch_condition_met", "event_ground_contact", "never_exceed_exceeded")
+#: Columns of :func:`simulate_many` besides the overridden keys (flat-summary names).
+BATCH_COLUMNS = ("status", "message", *_BOOL_COLUMNS, "ground_contacts_count", *_FLOAT_COLUMNS)
+
+
+def _check_key(scenario: Scenario, path: str) -> str:
+    key = resolve_key(path, None, path)
+    section, name = key.section, key.name
+    if section not in _SECTIONS or key.kind is not KeyKind.NUMBER:
+        raise ScenarioError(f"simulate_many varies numeric parameters of one built integrator; {path!r} changes the model or its grid (use a study)", None, path)
+    if name not in {f.name for f in dataclasses.fields(getattr(scenario, section))}:
+        raise ScenarioError(f"simulate_many takes the SI fields of the scenario; {path!r} is converted by the scenario file (give site.pressure)", None, path)
+    profiles = SCHEMA[section][name].profiles
+    if profiles and scenario.wind.profile.value not in profiles:
+        raise ScenarioError(f"only used by the {', '.join(profiles)} profile, not by {scenario.wind.profile.value}", None, path)
+    return path
+
+
+def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
+    """The scenario with the dotted SI values set (validated by the dataclasses)."""
+    changes: dict[str, dict[str, float]] = defaultdict(dict)
+    for path, value in values.items():
+        section, name = path.split(".")
+        changes[section][name] = value
+    parts = {section: dataclasses.replace(getattr(scenario, section), **fields) for section, fields in changes.items()}
+    return dataclasses.replace(scenario, **parts)
+
+
+def _quadratic_peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Vertex of the parabola through the largest sample and its neighbours (as Trajectory.summary)."""
+    k = int(np.argmax(y))
+    if k == 0 or k == len(t) - 1:
+        return float(t[k]), float(y[k])
+    (t0, t1, t2), (y0, y1, y2) = t[k - 1 : k + 2], y[k - 1 : k + 2]
+    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
+    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
+    b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / denom
+    if a >= 0.0:
+        return float(t1), float(y1)
+    tv = -b / (2.0 * a)
+    c = y1 - a * t1**2 - b * t1
+    return float(tv), float(a * tv**2 + b * tv + c)
+
+
+@functools.lru_cache(maxsize=32)
+def _mapped_grid(options, method: Method, n_steps: int, batch: int) -> ca.Function:
+    return grid_function(options, method, n_steps).map(batch)
+
+
+def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float, batch_size: int) -> np.ndarray:
+    """States at every sample, (points, n_steps + 1, n_states), through the mapped grid Function."""
+    count, n_states = x0.shape
+    n_steps = controls.shape[1]
+    out = np.empty((count, n_steps + 1, n_states))
+    out[:, 0] = x0
+    for start in range(0, count, batch_size):
+        stop = min(start + batch_size, count)
+        width = min(batch_size, count)
+        pad = np.r_[np.arange(start, stop), np.full(width - (stop - start), stop - 1)]
+        mapped = _mapped_grid(options, method, n_steps, width)
+        states = mapped(x0[pad].T, controls, p[pad].T, h).full()  # n_states x (n_steps * width), point-major
+        out[start:stop, 1:] = states.reshape(n_states, width, n_steps).transpose(1, 2, 0)[: stop - start]
+    return out
+
+
+def _locate_contacts(step: ca.Function, before: np.ndarray, control: np.ndarray, p: np.ndarray, h: float, z: int):
+    """Illinois root of z = 0 in (0, h] from ``before`` (points x states), vectorised over the points."""
+    count = before.shape[0]
+    mapped = step.map(count)
+
+    def heights(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = mapped(before.T, control[None, :], p.T, tau[None, :]).full().T
+        return states[:, z].copy(), states
+
+    a, fa = np.zeros(count), before[:, z].copy()
+    b = np.full(count, h)
+    fb, state_b = heights(b)
+    active = np.ones(count, bool)
+    low = fa <= 0.0
+    if low.any():  # released on the ground and back down within the first step: find a point aloft
+        found = ~low
+        for halvings in range(1, 60):
+            tau = np.full(count, h * 0.5**halvings)
+            f_tau, _ = heights(tau)
+            new = ~found & (f_tau > 0.0)
+            a[new], fa[new] = tau[new], f_tau[new]
+            found |= new
+            if found.all():
+                break
+        active &= found
+    c, state_c, side = b.copy(), state_b.copy(), np.zeros(count, int)
+    for _ in range(200):
+        active &= (b - a) >= _EVENT_TIME_TOLERANCE
+        if not active.any():
+            break
+        c = np.where(active, (a * fb - b * fa) / np.where(active, fb - fa, 1.0), c)
+        fc, states = heights(c)
+        state_c[active] = states[active]
+        active &= fc != 0.0
+        right = active & (fc * fb > 0.0)
+        left = active & ~right
+        b[right], fb[right] = c[right], fc[right]
+        fa[right & (side == -1)] /= 2.0
+        side[right] = -1
+        a[left], fa[left] = c[left], fc[left]
+        fb[left & (side == 1)] /= 2.0
+        side[left] = 1
+    return c, state_c
+
+
+def _point_columns(scenario: Scenario, t: np.ndarray, states: np.ndarray, names: tuple, status: str, contacts: int, contact) -> dict:
+    """Summary fields of one point from its samples (as Trajectory.summary)."""
+    ix, iu, iz, ivz, itg, ifuel = (names.index(n) for n in ("x", "u", "z", "vz", "Tg", "fuel_mass"))
+    if contact is not None and scenario.ground.after_contact is AfterContact.STOP:
+        k, time_c, state_c = contact
+        t, states = np.append(t[: k + 1], time_c), np.vstack([states[: k + 1], state_c])
+    z = states[:, iz]
+    t_peak, z_peak = _quadratic_peak(t, z)
+    tg = states[:, itg]
+    values = {
+        "status": status, "success": True, "lifted_off": status != "no_liftoff", "event_ground_contact": contact is not None,
+        "ground_contacts_count": contacts, "max_height_m": z_peak, "time_of_max_height_s": t_peak,
+        "distance_at_max_height_m": float(np.interp(t_peak, t, states[:, ix])),
+        "max_ground_penetration_m": float(max(0.0, -float(np.min(z)))), "fuel_kg": float(states[-1, ifuel]),
+        "max_envelope_temperature_K": float(np.max(tg)), "never_exceed_exceeded": bool(np.max(tg) > scenario.thermal.never_exceed_temperature),
+        "final_time_s": float(t[-1]), "final_distance_m": float(states[-1, ix]), "final_height_m": float(states[-1, iz]),
+        "final_slip_speed_m_s": float(states[-1, iu]), "final_vertical_speed_m_s": float(states[-1, ivz]),
+        "final_envelope_temperature_K": float(tg[-1]), "final_fuel_kg": float(states[-1, ifuel]),
+    }
+    if contact is not None:
+        k, time_c, state_c = contact
+        values.update(ground_contact_time_s=float(time_c), ground_contact_distance_m=float(state_c[ix]), ground_contact_vertical_speed_m_s=float(state_c[ivz]))
+    return values
+
+
+def _empty_columns(count: int, overrides: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    columns: dict[str, np.ndarray] = {key: np.array(values, dtype=float) for key, values in overrides.items()}
+    columns.update({name: np.full(count, np.nan) for name in _FLOAT_COLUMNS})
+    columns.update({name: np.zeros(count, bool) for name in _BOOL_COLUMNS})
+    columns["ground_contacts_count"] = np.zeros(count, int)
+    columns["status"] = np.full(count, "", dtype=object)
+    columns["message"] = np.full(count, "", dtype=object)
+    return columns
+
+
+def _store(columns: dict, i: int, values: Mapping[str, Any]) -> None:
+    for name, value in values.items():
+        if name in columns:
+            columns[name][i] = value
+
+
+def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Method | str | None = None, *, batch_size: int = 256) -> dict[str, np.ndarray]:
+    """Simulate one launch for many parameter values at once.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base launch; its horizon and step are the grid of every point.
+    overrides : mapping of str to array-like
+        Dotted key -> SI values, one per point (all the same length; a scalar
+        applies to every point), e.g. ``{"wind.speed": [0.0, 2.0, 4.0]}`` [m/s].
+        Numeric fields of balloon, site, wind, thermal, burners, distortion,
+        ground and launch; each point is validated by the parameter dataclasses.
+    method : {"rk4", "rk2", "euler", "cvodes"}, optional
+        Fixed-step methods run vectorised (``Function.map``); ``cvodes`` runs
+        :func:`launchopt.simulate` point by point (the reference). Default rk4.
+    batch_size : int
+        Points per mapped call (bounds the memory: batch x steps x states floats).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The overridden keys and :data:`BATCH_COLUMNS`, one entry per point, in
+        order. An invalid point has ``success`` False, ``status``
+        ``invalid_scenario`` and the reason in ``message``; NaN elsewhere.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown key, a key that changes the model or its grid, or values of unequal length.
+    """
+    method = Method.RK4 if method is None else Method.parse(method)
+    keys = [_check_key(scenario, path) for path in overrides]
+    arrays = {key: np.atleast_1d(np.asarray(overrides[key], dtype=float)) for key in keys}
+    count = max((a.size for a in arrays.values()), default=1)
+    for key, values in arrays.items():
+        if values.ndim != 1 or values.size not in (1, count):
+            raise ScenarioError(f"expected {count} values (one per point) or one, got shape {values.shape}", None, key)
+        arrays[key] = np.broadcast_to(values, (count,)).copy()
+    columns = _empty_columns(count, arrays)
+    scenarios: dict[int, Scenario] = {}
+    for i in range(count):
+        try:
+            scenarios[i] = _with(scenario, {key: float(arrays[key][i]) for key in keys})
+        except ParameterError as exc:
+            _store(columns, i, {"status": "invalid_scenario", "message": f"{exc.field}: {exc.message}"})
+    if method is Method.CVODES:
+        for i, point in scenarios.items():
+            try:
+                _store(columns, i, _from_summary(simulate(point, method=method).summary()))
+            except SolverError as exc:
+                _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
+        return columns
+    _simulate_vectorised(scenario, scenarios, method, batch_size, columns)
+    return columns
+
+
+def _from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
+    flat = flatten(summary)
+    values = {name: flat[name] for name in BATCH_COLUMNS if name in flat}
+    values.update(success=True, event_ground_contact=summary["ground_contact"] is not None, ground_contacts_count=len(summary["ground_contacts"]))
+    return values
+
+
+def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], method: Method, batch_size: int, columns: dict) -> None:
+    settings = base.simulation
+    n_steps = max(1, math.ceil(settings.duration / settings.step - 1e-9))
+    h = settings.duration / n_steps
+    t = h * np.arange(n_steps + 1)
+    controls = np.array([[base.burners.fraction(t[k], t[k + 1]) for k in range(n_steps)]])
+    continues = base.ground.after_contact is AfterContact.CONTINUE
+    burner_heats = base.thermal.model is ThermalModel.OPEN_ENVELOPE and any(b.burners for b in base.burners.schedule)
+    free = build_model(model_options(base))
+    indices = np.array(sorted(scenarios), dtype=int)
+    if indices.size == 0:
+        return
+    p = np.array([free.parameters(scenarios[i]) for i in indices])
+    x0 = np.array([free.scenario_initial_state(scenarios[i]) for i in indices])
+    accel = np.asarray(free.rhs.map(indices.size)(x0.T, base.burners.fraction(0.0, settings.step), p.T))[free.state_index("vz")]
+    on_ground = np.array([scenarios[i].launch.height <= 0.0 and scenarios[i].launch.vertical_speed <= 0.0 for i in indices])
+    held = on_ground & (accel <= 0.0)
+    ground = continues | (held & burner_heats)
+    for uses_ground in (False, True):
+        group = (ground == uses_ground) & ~(held & (not burner_heats))
+        still = (ground == uses_ground) & held & (not burner_heats)
+        options = model_options(base, ground=uses_ground)
+        model = build_model(options)
+        _release_outputs(model, columns, indices[group | still], x0[group | still], controls[:, 0], p[group | still])
+        for j in np.nonzero(still)[0]:
+            _store(columns, indices[j], _point_columns(scenarios[indices[j]], t[:1], x0[j : j + 1], model.state_names, "no_liftoff", 0, None))
+        if group.any():
+            states = _integrate(options, method, x0[group], controls, p[group], h, batch_size)
+            _finish_group(scenarios, indices[group], states, held[group], t, controls, p[group], h, step_function(options, method), model, columns)
+
+
+def _release_outputs(model, columns: dict, indices: np.ndarray, x0: np.ndarray, control: np.ndarray, p: np.ndarray) -> None:
+    if indices.size == 0:
+        return
+    y = np.asarray(model.outputs.map(indices.size)(x0.T, control, p.T))
+    out = {name: y[model.output_names.index(name)] for name in ("wind_speed", "static_lift", "inert_weight", "aero_lift", "excess_lift")}
+    columns["wind_speed_m_s"][indices] = out["wind_speed"]
+    columns["static_lift_N"][indices] = out["static_lift"]
+    columns["inert_weight_N"][indices] = out["inert_weight"]
+    columns["initial_aero_lift_N"][indices] = out["aero_lift"]
+    columns["launch_condition_met"][indices] = out["excess_lift"] > 0.0
+    columns["envelope_temperature_K"][indices] = x0[:, model.state_index("Tg")]
+
+
+def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, model, columns) -> None:
+    """Contacts (vectorised Illinois) and summary columns of the integrated points."""
+    iz = model.state_index("z")
+    finite = np.all(np.isfinite(states), axis=(1, 2))
+    z = states[:, :, iz]
+    crossing = (z[:, 1:] <= 0.0) & (z[:, :-1] > 0.0)
+    crossing[:, 0] |= ~held & (z[:, 0] <= 0.0) & (z[:, 1] < 0.0)
+    stuck = held & ~np.any(z > 0.0, axis=1)  # burning on the ground, never lifted within the horizon
+    touches = finite & ~stuck & crossing.any(axis=1)
+    first = np.argmax(crossing, axis=1)
+    located: dict[int, tuple[int, float, np.ndarray]] = {}
+    if touches.any():
+        rows = np.nonzero(touches)[0]
+        k = first[rows]
+        tau, state_c = _locate_contacts(stepper, states[rows, k], controls[0, k], p[rows], h, iz)
+        state_c[:, iz] = 0.0
+        located = {int(r): (int(k[j]), float(t[k[j]] + tau[j]), state_c[j]) for j, r in enumerate(rows)}
+    for j, i in enumerate(indices):
+        if not finite[j]:
+            _store(columns, i, {"status": "non_finite", "message": "the integration produced non-finite values"})
+            continue
+        contact = located.get(j)
+        stops = contact is not None and scenarios[i].ground.after_contact is AfterContact.STOP
+        status = "no_liftoff" if stuck[j] else ("ground_contact" if stops else "completed")
+        count = 0 if contact is None else (1 if stops else int(crossing[j].sum()))
+        _store(columns, i, _point_columns(scenarios[i], t, states[j], model.state_names, status, count, contact))

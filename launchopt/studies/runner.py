@@ -1,0 +1,289 @@
+"""Run a whole study into a directory: resumable results, record, progress and figures.
+
+``DIR/results.csv`` gets one row per point in input order, failures
+included, rewritten atomically as chunks complete (at most every
+``flush_seconds``, and whenever the run stops, Ctrl-C included). A run
+killed outright loses at most the chunks finished since the last write;
+``resume=True`` keeps the rows already in ``results.csv`` (after checking that
+they belong to this study) and computes only the missing points.
+``DIR/study.json`` records the study, package versions, the seed, counts,
+the event estimate and the timings of every run.
+"""
+
+from __future__ import annotations
+
+import collections
+import datetime
+import math
+import os
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..output import OutputExistsError
+from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor
+from .quantity import EventEstimate, estimate_event
+from .results import (
+    RESULTS_NAME,
+    STUDY_NAME,
+    ResultsMismatchError,
+    format_cell,
+    package_versions,
+    parse_cell,
+    read_results,
+    read_study_json,
+    write_results,
+    write_study_json,
+)
+from .spec import Study, StudyKind
+
+__all__ = ["StudyReport", "run_study", "default_chunk_size"]
+
+_MAX_CHUNK = 64
+
+
+@dataclass(frozen=True)
+class StudyReport:
+    """What a run of :func:`run_study` did and found."""
+
+    study: Study
+    directory: Path
+    rows: dict  #: index -> CSV row (text cells), every point
+    computed: int  #: points computed by this run
+    reused: int  #: points kept from an earlier run (resume)
+    successes: int
+    failures: int
+    internal_errors: int  #: failures from unexpected exceptions (bugs), see the rows' messages
+    by_status: dict
+    estimate: EventEstimate | None
+    figures: tuple[Path, ...] = ()
+    record: dict = field(default_factory=dict)
+
+    @property
+    def first_failure(self) -> str | None:
+        """Message of the first failed point, or None."""
+        for index in sorted(self.rows):
+            if self.rows[index].get("success") != "True":
+                return f"point {index}: {self.rows[index].get('message', '')}"
+        return None
+
+
+def default_chunk_size(points: int, workers: int) -> int:
+    """About four chunks per worker, at most 64 points each (a results write per chunk at most)."""
+    return max(1, min(_MAX_CHUNK, math.ceil(points / (4 * max(1, workers)))))
+
+
+class _Progress:
+    """tqdm progress bar with ETA on stderr; silent when disabled or tqdm is not installed."""
+
+    def __init__(self, total: int, initial: int, enabled: bool | None, description: str):
+        if enabled is None:
+            enabled = sys.stderr.isatty()
+        self._bar = None
+        if enabled and total > 0:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                return
+            self._bar = tqdm(total=total, initial=initial, unit="pt", desc=description, file=sys.stderr, dynamic_ncols=True)
+
+    def update(self, count: int) -> None:
+        if self._bar is not None:
+            self._bar.update(count)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _prepare_directory(directory: Path, resume: bool, force: bool) -> None:
+    if directory.exists() and not directory.is_dir():
+        raise OutputExistsError(f"{directory}: exists and is not a directory")
+    busy = directory.is_dir() and any(directory.iterdir())
+    if busy and not resume:
+        if not force:
+            raise OutputExistsError(
+                f"{directory}: output directory exists and is not empty; pass --resume to continue the study in it, "
+                "--force to replace it, or choose another --out"
+            )
+        shutil.rmtree(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    for stale in (*directory.glob(f".{RESULTS_NAME}-*"), *directory.glob(f".{STUDY_NAME}-*")):
+        stale.unlink(missing_ok=True)  # temporary files of an atomic write that was killed
+
+
+def _previous_rows(study: Study, directory: Path) -> tuple[dict, list]:
+    """Rows and run records of an earlier run of the same study in ``directory``."""
+    record = read_study_json(directory / STUDY_NAME)
+    results = directory / RESULTS_NAME
+    if record is None:
+        if results.exists() or any(directory.iterdir()):
+            raise ResultsMismatchError(f"{directory}: no {STUDY_NAME} to resume from; choose another --out or pass --force")
+        return {}, []
+    if record.get("study", {}).get("fingerprint") != study.fingerprint():
+        raise ResultsMismatchError(
+            f"{directory}: holds the results of another study (or of this file before an edit); "
+            "choose another --out, or pass --force to start again"
+        )
+    rows = read_results(results)
+    for index, row in rows.items():
+        if not 0 <= index < len(study):
+            raise ResultsMismatchError(f"{results}: row index {index} is outside the study's {len(study)} points")
+        for key, value in study.points[index].items():
+            if row.get(key, "") != format_cell(value):
+                raise ResultsMismatchError(f"{results}: point {index} has {key}={row.get(key)!r}, the study asks for {format_cell(value)}")
+    return rows, list(record.get("runs", []))
+
+
+def _choose_executor(executor: Executor | None, workers: int | None, missing: int, chunk_size: int | None) -> Executor:
+    if executor is not None:
+        return executor
+    if workers is None:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    size = chunk_size or default_chunk_size(missing, workers)
+    if workers <= 1 or missing <= size:
+        return SerialExecutor()
+    return ProcessExecutor(workers)
+
+
+def _counts(study: Study, rows: dict) -> dict[str, Any]:
+    by_status = collections.Counter(row.get("status", "") for row in rows.values())
+    successes = sum(row.get("success") == "True" for row in rows.values())
+    estimate = None
+    if study.kind is StudyKind.MONTE_CARLO and study.event is not None:
+        answers = [parse_cell(rows[i].get(f"event_{study.event}", "")) if i in rows else None for i in range(len(study))]
+        estimate = estimate_event(answers, study.event, study.confidence)
+    return {
+        "points": len(study),
+        "done": len(rows),
+        "successes": successes,
+        "failures": len(rows) - successes,
+        "internal_errors": by_status.get("internal_error", 0),
+        "by_status": dict(sorted(by_status.items())),
+        "estimate": estimate,
+    }
+
+
+def run_study(
+    study: Study,
+    directory: str | Path,
+    *,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    force: bool = False,
+    chunk_size: int | None = None,
+    progress: bool | None = None,
+    flush_seconds: float = 1.0,
+    figures: bool = True,
+) -> StudyReport:
+    """Compute a study's points into ``directory`` (see the module docstring).
+
+    Parameters
+    ----------
+    study : Study
+        From :func:`launchopt.studies.load_study`.
+    directory : str or Path
+        Output directory; must be new or empty unless ``resume`` or ``force``.
+    executor : Executor, optional
+        Where the chunks run. Default: ``workers`` local processes, or this
+        process when ``workers`` is 1 or the work fits in one chunk.
+    workers : int, optional
+        Local processes when no executor is given (default: the CPU count).
+    resume : bool
+        Keep the rows of an earlier run of the same study; compute the rest.
+    force : bool
+        Replace a non-empty ``directory`` as a whole.
+    chunk_size : int, optional
+        Points per chunk (default :func:`default_chunk_size`).
+    progress : bool, optional
+        Progress bar on stderr; default: only when stderr is a terminal.
+    flush_seconds : float
+        Least time between two writes of results.csv while running; 0 writes
+        after every chunk. [s]
+    figures : bool
+        Write the PNG figures at the end.
+
+    Raises
+    ------
+    OutputExistsError
+        ``directory`` is busy and neither ``resume`` nor ``force`` is given.
+    ResultsMismatchError
+        ``resume`` into the results of another study.
+    ExecutionError
+        A worker or the cluster was lost (the finished rows are saved).
+    """
+    started, wall_start = _now(), time.perf_counter()
+    directory = Path(directory)
+    _prepare_directory(directory, resume, force)
+    rows, runs = _previous_rows(study, directory) if resume else ({}, [])
+    reused = len(rows)
+    missing = [i for i in range(len(study)) if i not in rows]
+    chosen = _choose_executor(executor, workers, len(missing), chunk_size)
+    size = chunk_size or default_chunk_size(len(missing), chosen.workers)
+    events = (study.event,) if study.event else tuple(study.task.events)
+    point_base = study.point_base()
+    jobs = [
+        ChunkJob(study.task.target, study.options, point_base, events, study.source, tuple((i, study.points[i]) for i in missing[k : k + size]))
+        for k in range(0, len(missing), size)
+    ]
+    input_keys = [key.path for key in study.keys]
+    run = {"started": started, "executor": chosen.name, "workers": chosen.workers, "chunk_size": size, "reused": reused}
+    record: dict[str, Any] = {"study": study.describe(), "status": "running", "versions": package_versions(), "runs": runs + [run]}
+
+    def save(status: str) -> None:
+        write_results(directory / RESULTS_NAME, rows, input_keys)
+        counts = _counts(study, rows)
+        estimate = counts.pop("estimate")
+        run.update(computed=len(rows) - reused, wall_s=time.perf_counter() - wall_start, points_s=point_seconds, finished=_now())
+        record.update(status=status, counts=counts, estimate=None if estimate is None else estimate.as_dict())
+        write_study_json(directory / STUDY_NAME, record)
+
+    point_seconds = 0.0
+    write_study_json(directory / STUDY_NAME, record)  # first the record, so a results file always has one
+    save("running")
+    bar = _Progress(len(study), reused, progress, study.name[:30])
+    last_write = time.monotonic()
+    stream = chosen.results(jobs)
+    try:
+        for results in stream:
+            for result in results:
+                rows[result.index] = result.row
+                point_seconds += result.seconds
+            bar.update(len(results))
+            if time.monotonic() - last_write >= flush_seconds:
+                write_results(directory / RESULTS_NAME, rows, input_keys)
+                last_write = time.monotonic()
+    except BaseException:
+        stream.close()
+        save("interrupted")
+        raise
+    finally:
+        bar.close()
+    stream.close()
+    save("complete")
+    paths: tuple[Path, ...] = ()
+    if figures:
+        from .figures import write_study_figures
+
+        figure_start = time.perf_counter()
+        paths = tuple(write_study_figures(study, rows, directory))
+        run["figures_s"] = time.perf_counter() - figure_start
+        record["figures"] = [p.name for p in paths]
+        skipped = [o for o in study.outputs if not any(o in row for row in rows.values())]
+        if skipped:
+            record["figures_skipped"] = {o: "no point has this summary field (misspelt, or every point failed)" for o in skipped}
+        write_study_json(directory / STUDY_NAME, record)
+    counts = _counts(study, rows)
+    return StudyReport(
+        study=study, directory=directory, rows=rows, computed=len(rows) - reused, reused=reused,
+        successes=counts["successes"], failures=counts["failures"], internal_errors=counts["internal_errors"],
+        by_status=counts["by_status"], estimate=counts["estimate"], figures=paths, record=record,
+    )

@@ -1,0 +1,318 @@
+"""Study files: a normal scenario with a ``study:`` block on top.
+
+::
+
+    name: AX-9 wind sweep
+    balloon: {...}            # a complete scenario: the base of every point
+    ...
+    study:
+      task: simulate          # simulate | min_launch_temperature | min_fuel
+      options: {method: cvodes}
+      grid:                   # Cartesian product, the last key varying fastest
+        wind.speed: {start: 0 kn, stop: 16 kn, num: 17}
+        balloon.inert_mass: [750 kg, 800 kg, 850 kg]
+      outputs: [max_height_m] # summary fields the figures show
+
+or, instead of ``grid``::
+
+      monte_carlo:
+        samples: 400
+        seed: 1
+        event: ground_contact # the quantity of interest: its probability
+        confidence: 0.95
+        distributions:
+          balloon.lift_coefficient: {uniform: [0.20, 0.30]}
+          balloon.drag_coefficient_lateral: {normal: [0.7, 0.07]}
+          balloon.virtual_mass_coefficient: {triangular: [0.20, 0.25, 0.30]}
+
+Every point is the base document with its dotted keys set to SI values, and
+is validated by :func:`launchopt.scenario.scenario_from_dict` when it runs; an
+invalid point is a failed row of the results, not an error of the study.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import ScenarioError
+from ..scenario import read_yaml, scenario_from_dict
+from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, spread_to_si, unit_text_of, value_to_si
+from .tasks import EVENTS, TaskSpec, parse_options, task_spec
+
+__all__ = ["StudyKind", "Study", "load_study", "study_from_dict", "MAX_POINTS"]
+
+MAX_POINTS = 1_000_000
+_STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs")
+_MONTE_CARLO_KEYS = ("samples", "seed", "distributions", "event", "confidence")
+_DISTRIBUTIONS = {"normal": ("mean", "standard deviation"), "uniform": ("low", "high"), "triangular": ("low", "mode", "high")}
+_DEFAULT_OUTPUTS = ("max_height_m",)
+
+
+class StudyKind(str, Enum):
+    """How the points of a study are made."""
+
+    GRID = "grid"  #: Cartesian product of listed values
+    MONTE_CARLO = "monte_carlo"  #: random samples of distributions, from a seed
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study: the base scenario document and the SI inputs of each point, in order.
+
+    Attributes
+    ----------
+    name : str
+        Name of the study (the scenario's name).
+    task : TaskSpec
+        What each point computes.
+    options : dict
+        Task options, SI.
+    base : dict
+        The raw scenario document without ``study`` (units as written).
+    kind : StudyKind
+        Grid or Monte Carlo.
+    keys : tuple of StudyKey
+        The varied dotted keys, in the file's order.
+    points : tuple of dict
+        Per point, dotted key -> SI value (or choice name), in input order.
+    shape : tuple of int
+        Grid: the number of values of each key; Monte Carlo: (samples,).
+    display_units : dict
+        Dotted key -> unit text the file used for it (for figures), or None.
+    seed : int or None
+        Monte Carlo seed.
+    event : str or None
+        Event whose probability a Monte Carlo study estimates.
+    confidence : float
+        Confidence level of the event's interval. [-]
+    outputs : tuple of str
+        Summary fields the figures show.
+    distributions : dict
+        Monte Carlo: dotted key -> {"kind", "parameters" (SI)}.
+    source : str or None
+        The study file.
+    """
+
+    name: str
+    task: TaskSpec
+    options: dict
+    base: dict
+    kind: StudyKind
+    keys: tuple[StudyKey, ...]
+    points: tuple[dict, ...]
+    shape: tuple[int, ...]
+    display_units: dict = field(default_factory=dict)
+    seed: int | None = None
+    event: str | None = None
+    confidence: float = 0.95
+    outputs: tuple[str, ...] = _DEFAULT_OUTPUTS
+    distributions: dict = field(default_factory=dict)
+    source: str | None = None
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def scenario_data(self, index: int) -> dict:
+        """The raw scenario document of point ``index`` (validate it with ``scenario_from_dict``)."""
+        return apply_inputs(self.base, self.points[index])
+
+    def point_base(self) -> dict:
+        """The base document with its quantities in SI: what the workers apply the points to."""
+        return base_in_si(self.base)
+
+    def fingerprint(self) -> str:
+        """SHA-256 of what determines the results (task, options, base, points): resume checks it."""
+        content = {
+            "task": self.task.name,
+            "options": self.options,
+            "base": self.base,
+            "keys": [k.path for k in self.keys],
+            "points": list(self.points),
+        }
+        text = json.dumps(content, sort_keys=True, default=str, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description for study.json."""
+        return {
+            "name": self.name,
+            "source": self.source,
+            "task": self.task.name,
+            "options": self.options,
+            "kind": self.kind.value,
+            "points": len(self.points),
+            "shape": list(self.shape),
+            "keys": {k.path: {"unit": k.unit, "kind": k.kind.value} for k in self.keys},
+            "seed": self.seed,
+            "event": self.event,
+            "confidence": self.confidence,
+            "distributions": self.distributions,
+            "fingerprint": self.fingerprint(),
+        }
+
+
+def load_study(path: str | Path) -> Study:
+    """Read a study file (a scenario with a ``study:`` block).
+
+    Raises
+    ------
+    ScenarioError
+        Anything wrong with the file, naming the key path (``study.grid.wind.speed``).
+    """
+    return study_from_dict(read_yaml(path), source=str(path), default_name=Path(path).stem)
+
+
+def _check_keys(block: Any, valid: tuple[str, ...], where: str, source: str | None) -> Mapping:
+    if not isinstance(block, Mapping):
+        raise ScenarioError(f"expected a mapping, got {block!r}", source, where)
+    for key in block:
+        if key not in valid:
+            close = difflib.get_close_matches(str(key), valid, n=1, cutoff=0.6)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise ScenarioError(f"unknown key {key!r}; {hint}valid keys: {', '.join(valid)}", source, f"{where}.{key}")
+    return block
+
+
+def study_from_dict(data: Any, source: str | None = None, default_name: str = "unnamed study") -> Study:
+    """Build a :class:`Study` from a parsed study document (see :func:`load_study`)."""
+    if not isinstance(data, dict) or "study" not in data:
+        raise ScenarioError("expected a scenario with a 'study:' block", source, "study")
+    base = {k: v for k, v in data.items() if k != "study"}
+    block = _check_keys(data["study"], _STUDY_KEYS, "study", source)
+    scenario = scenario_from_dict(base, source=source, default_name=default_name)  # the base must be valid on its own
+    spec = task_spec(block.get("task", "simulate"), source)
+    options = parse_options(spec, block.get("options"), source)
+    outputs = _outputs(block.get("outputs", list(_DEFAULT_OUTPUTS)), source)
+    common = dict(name=scenario.name, task=spec, options=options, base=base, outputs=outputs, source=source)
+    if ("grid" in block) == ("monte_carlo" in block):
+        raise ScenarioError("expected exactly one of 'grid' or 'monte_carlo'", source, "study")
+    if "grid" in block:
+        keys, points, shape, units = _grid(block["grid"], source)
+        return Study(kind=StudyKind.GRID, keys=keys, points=points, shape=shape, display_units=units, **common)
+    return _monte_carlo(block["monte_carlo"], spec, source, common)
+
+
+def _outputs(raw: Any, source: str | None) -> tuple[str, ...]:
+    if isinstance(raw, str):
+        raw = [raw]
+    if not isinstance(raw, list) or not raw or not all(isinstance(item, str) and item for item in raw):
+        raise ScenarioError(f"expected a list of summary fields such as [max_height_m], got {raw!r}", source, "study.outputs")
+    return tuple(raw)
+
+
+def _grid_values(key: StudyKey, raw: Any, source: str | None, where: str) -> tuple[list, str | None]:
+    """The SI values of one grid key, and the unit text the file used."""
+    if isinstance(raw, Mapping):
+        _check_keys(raw, ("start", "stop", "num"), where, source)
+        if key.kind is not KeyKind.NUMBER:
+            raise ScenarioError(f"a range {{start, stop, num}} needs a quantity; {key.path!r} takes a list of values", source, where)
+        missing = [k for k in ("start", "stop", "num") if k not in raw]
+        if missing:
+            raise ScenarioError(f"missing {', '.join(missing)} in the range {{start, stop, num}}", source, where)
+        num = raw["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_POINTS:
+            raise ScenarioError(f"expected a whole number of values in [1, {MAX_POINTS}], got {num!r}", source, f"{where}.num")
+        start = value_to_si(key, raw["start"], source, f"{where}.start")
+        stop = value_to_si(key, raw["stop"], source, f"{where}.stop")
+        return [float(v) for v in np.linspace(start, stop, num)], unit_text_of(raw["start"]) or unit_text_of(raw["stop"])
+    if not isinstance(raw, list) or not raw:
+        raise ScenarioError(f"expected a non-empty list of values or {{start, stop, num}}, got {raw!r}", source, where)
+    values = [value_to_si(key, value, source, f"{where}[{i}]") for i, value in enumerate(raw)]
+    return values, next((unit_text_of(v) for v in raw if unit_text_of(v)), None)
+
+
+def _grid(raw: Any, source: str | None):
+    if not isinstance(raw, Mapping) or not raw:
+        raise ScenarioError(f"expected a mapping of dotted keys to values, got {raw!r}", source, "study.grid")
+    keys, axes, units = [], [], {}
+    for path, values in raw.items():
+        where = f"study.grid.{path}"
+        key = resolve_key(path, source, where)
+        axis, unit_text = _grid_values(key, values, source, where)
+        keys.append(key)
+        axes.append(axis)
+        units[key.path] = unit_text
+    shape = tuple(len(axis) for axis in axes)
+    if int(np.prod(shape, dtype=float)) > MAX_POINTS:
+        raise ScenarioError(f"expected at most {MAX_POINTS} points, got {' x '.join(map(str, shape))}", source, "study.grid")
+    points = tuple({k.path: v for k, v in zip(keys, combo)} for combo in itertools.product(*axes))
+    return tuple(keys), points, shape, units
+
+
+def _distribution(key: StudyKey, raw: Any, source: str | None, where: str) -> tuple[str, list[float], str | None]:
+    if key.kind is not KeyKind.NUMBER:
+        raise ScenarioError(f"{key.path!r} is not a quantity; a Monte Carlo samples quantities only", source, where)
+    if not isinstance(raw, Mapping) or len(raw) != 1:
+        raise ScenarioError(f"expected one distribution such as {{uniform: [low, high]}} ({', '.join(_DISTRIBUTIONS)}), got {raw!r}", source, where)
+    kind, values = next(iter(raw.items()))
+    if kind not in _DISTRIBUTIONS:
+        close = difflib.get_close_matches(str(kind), list(_DISTRIBUTIONS), n=1, cutoff=0.6)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise ScenarioError(f"unknown distribution {kind!r}; {hint}valid: {', '.join(_DISTRIBUTIONS)}", source, where)
+    names = _DISTRIBUTIONS[kind]
+    where = f"{where}.{kind}"
+    if not isinstance(values, list) or len(values) != len(names):
+        raise ScenarioError(f"expected [{', '.join(names)}], got {values!r}", source, where)
+    parameters = [
+        spread_to_si(key, v, source, f"{where}[{i}]") if name == "standard deviation" else float(value_to_si(key, v, source, f"{where}[{i}]"))
+        for i, (name, v) in enumerate(zip(names, values))
+    ]
+    if kind == "normal" and parameters[1] < 0.0:
+        raise ScenarioError(f"expected a standard deviation >= 0, got {values[1]!r}", source, where)
+    if kind == "uniform" and not parameters[0] < parameters[1]:
+        raise ScenarioError(f"expected low < high, got {values!r}", source, where)
+    if kind == "triangular" and not (parameters[0] <= parameters[1] <= parameters[2] and parameters[0] < parameters[2]):
+        raise ScenarioError(f"expected low <= mode <= high and low < high, got {values!r}", source, where)
+    return kind, parameters, next((unit_text_of(v) for v in values if unit_text_of(v)), None)
+
+
+def _whole(raw: Any, low: int, high: int, source: str | None, where: str) -> int:
+    if isinstance(raw, bool) or not isinstance(raw, int) or not low <= raw <= high:
+        raise ScenarioError(f"expected a whole number in [{low}, {high}], got {raw!r}", source, where)
+    return raw
+
+
+def _monte_carlo(raw: Any, spec: TaskSpec, source: str | None, common: dict) -> Study:
+    block = _check_keys(raw, _MONTE_CARLO_KEYS, "study.monte_carlo", source)
+    for required in ("samples", "seed", "distributions"):
+        if required not in block:
+            why = " (a study must be reproducible and resumable)" if required == "seed" else ""
+            raise ScenarioError(f"missing required key {required!r}{why}", source, f"study.monte_carlo.{required}")
+    samples = _whole(block["samples"], 1, MAX_POINTS, source, "study.monte_carlo.samples")
+    seed = _whole(block["seed"], 0, 2**63 - 1, source, "study.monte_carlo.seed")
+    event = block.get("event", spec.events[0] if spec.events else None)
+    if event is not None and event not in spec.events:
+        valid = ", ".join(spec.events) or "none"
+        known = "" if event in EVENTS else " (unknown event)"
+        raise ScenarioError(f"task {spec.name!r} cannot answer event {event!r}{known}; valid events: {valid}", source, "study.monte_carlo.event")
+    confidence = block.get("confidence", 0.95)
+    if isinstance(confidence, bool) or not isinstance(confidence, (int, float)) or not 0.0 < confidence < 1.0:
+        raise ScenarioError(f"expected a confidence level in (0, 1) such as 0.95, got {confidence!r}", source, "study.monte_carlo.confidence")
+    raw_distributions = block["distributions"]
+    if not isinstance(raw_distributions, Mapping) or not raw_distributions:
+        raise ScenarioError(f"expected a mapping of dotted keys to distributions, got {raw_distributions!r}", source, "study.monte_carlo.distributions")
+    rng = np.random.default_rng(seed)
+    keys, columns, distributions, units = [], [], {}, {}
+    for path, raw_distribution in raw_distributions.items():
+        where = f"study.monte_carlo.distributions.{path}"
+        key = resolve_key(path, source, where)
+        kind, parameters, unit_text = _distribution(key, raw_distribution, source, where)
+        draw = getattr(rng, kind)  # numpy Generator.normal / uniform / triangular, in the file's order
+        columns.append(draw(*parameters, size=samples))
+        keys.append(key)
+        distributions[key.path] = {"kind": kind, "parameters": parameters}
+        units[key.path] = unit_text
+    points = tuple({k.path: float(column[i]) for k, column in zip(keys, columns)} for i in range(samples))
+    return Study(
+        kind=StudyKind.MONTE_CARLO, keys=tuple(keys), points=points, shape=(samples,), display_units=units, seed=seed,
+        event=event, confidence=float(confidence), distributions=distributions, **common,
+    )

@@ -1,0 +1,112 @@
+"""simulate_many: the vectorised batch equals separate simulate calls; its stated error against cvodes."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import launchopt
+from launchopt.errors import ScenarioError
+from launchopt.params import AfterContact
+from launchopt.studies import BATCH_COLUMNS, simulate_many
+from launchopt.studies.batch import _with
+from launchopt.studies.results import flatten
+
+KNOT = 1852.0 / 3600.0  # [m/s]
+# Case U's AX-9 over wind and inert mass: lifts and clears, lifts and touches down again,
+# does not lift off (the aerodynamic lift of the wind is what lifts the heavier ones), and one
+# invalid point (no inert mass).
+WIND = np.repeat([0.0, 6.0, 11.0, 16.0], 4) * KNOT
+MASS = np.tile([760.0, 820.0, 880.0, 0.0], 4)
+RELATIVE = 1e-9  # the batch is the same arithmetic as simulate(method="rk4"): equal to 1e-9 relative (in fact bit for bit)
+_SKIP = {"status", "message", "success"}
+
+
+def _scenario(case_u, after_contact=AfterContact.CONTINUE):
+    return dataclasses.replace(case_u, ground=dataclasses.replace(case_u.ground, after_contact=after_contact))
+
+
+def _reference(scenario, i, method):
+    """The batch's columns for point i, from one launchopt.simulate call."""
+    summary = launchopt.simulate(_with(scenario, {"wind.speed": WIND[i], "balloon.inert_mass": MASS[i]}), method=method).summary()
+    flat = flatten(summary)
+    flat["event_ground_contact"] = summary["ground_contact"] is not None
+    flat["ground_contacts_count"] = len(summary["ground_contacts"])
+    return summary, flat
+
+
+@pytest.mark.parametrize("after_contact", [AfterContact.CONTINUE, AfterContact.STOP])
+def test_simulate_many_equals_separate_rk4_simulations(case_u, after_contact):
+    scenario = _scenario(case_u, after_contact)
+    columns = simulate_many(scenario, {"wind.speed": WIND, "balloon.inert_mass": MASS})
+    assert set(BATCH_COLUMNS) <= set(columns) and all(len(c) == len(WIND) for c in columns.values())
+    assert list(columns["wind.speed"]) == list(WIND)
+    statuses = set()
+    for i in range(len(WIND)):
+        if MASS[i] == 0.0:
+            assert not columns["success"][i] and columns["status"][i] == "invalid_scenario" and "inert_mass" in columns["message"][i]
+            assert math.isnan(columns["max_height_m"][i])
+            continue
+        summary, flat = _reference(scenario, i, "rk4")
+        assert columns["success"][i] and columns["status"][i] == summary["status"]
+        statuses.add((summary["status"], flat["event_ground_contact"]))
+        for name in set(BATCH_COLUMNS) - _SKIP:
+            expected = flat.get(name)
+            if expected is None:
+                assert math.isnan(columns[name][i]), (i, name)
+            elif isinstance(expected, bool):
+                assert bool(columns[name][i]) is expected, (i, name)
+            else:
+                assert columns[name][i] == pytest.approx(expected, rel=RELATIVE, abs=1e-12), (i, name)
+    touch = "ground_contact" if after_contact is AfterContact.STOP else "completed"
+    assert {("no_liftoff", False), ("completed", False), (touch, True)} <= statuses  # every branch is exercised
+
+
+def test_simulate_many_against_cvodes_within_the_stated_error(case_u):
+    """RK4 at the scenario's 0.1 s step against cvodes (rtol = atol = 1e-9).
+
+    Measured: the flight up to the first touchdown agrees to about 1e-6 (height, time, distance
+    and, with after_contact: stop, the touchdown speed). After a touchdown with after_contact:
+    continue the fixed step crosses the stiff penalty ground model and differs more (0.17 m/s in
+    the touchdown speed, decimetres in the bounce), so only the first contact is compared there.
+    """
+    scenario = _scenario(case_u, AfterContact.STOP)
+    overrides = {"wind.speed": WIND, "balloon.inert_mass": MASS}
+    fast, reference = simulate_many(scenario, overrides), simulate_many(scenario, overrides, method="cvodes")
+    assert list(fast["status"]) == list(reference["status"])
+    assert list(fast["event_ground_contact"]) == list(reference["event_ground_contact"])
+    assert fast["event_ground_contact"].any()
+    tolerance = {"max_height_m": 1e-5, "time_of_max_height_s": 1e-5, "ground_contact_time_s": 1e-5, "ground_contact_distance_m": 1e-5,
+                 "ground_contact_vertical_speed_m_s": 1e-5, "final_distance_m": 1e-5, "final_height_m": 1e-5}
+    for name, atol in tolerance.items():
+        np.testing.assert_allclose(fast[name], reference[name], rtol=0, atol=atol, equal_nan=True, err_msg=name)
+
+
+def test_scalar_overrides_apply_to_every_point(case_u):
+    columns = simulate_many(case_u, {"wind.speed": [4.0, 6.0], "balloon.inert_mass": 780.0})
+    assert list(columns["balloon.inert_mass"]) == [780.0, 780.0] and columns["success"].all()
+    assert columns["max_height_m"][1] > columns["max_height_m"][0]  # more wind, more aerodynamic lift
+
+
+@pytest.mark.parametrize(
+    "key, text",
+    [
+        ("wind.sped", "did you mean 'wind.speed'"),
+        ("simulation.step", "changes the model or its grid"),
+        ("wind.profile", "changes the model or its grid"),
+        ("burners.count", "changes the model or its grid"),
+        ("site.pressure_altitude", "give site.pressure"),
+        ("wind.gradient", "only used by the linear profile"),
+    ],
+)
+def test_keys_that_cannot_be_batched_are_refused(case_u, key, text):
+    with pytest.raises(ScenarioError, match=text):
+        simulate_many(case_u, {key: [1.0]})
+
+
+def test_unequal_lengths_are_refused(case_u):
+    with pytest.raises(ScenarioError, match="expected 3 values"):
+        simulate_many(case_u, {"wind.speed": [1.0, 2.0, 3.0], "balloon.inert_mass": [700.0, 800.0]})
