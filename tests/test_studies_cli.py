@@ -69,10 +69,10 @@ def test_failed_points_exit_1_and_resume_exits_like_the_run(case_u_path, tmp_pat
     "edit, text",
     [
         (lambda d: d["study"]["grid"].update({"wind.sped": [1.0]}), "did you mean 'wind.speed'"),
-        (lambda d: d["study"].update(task="min_fuel"), "task 'min_fuel' is not available yet"),
+        (lambda d: d["study"].update(task="min_fool"), "did you mean 'min_fuel'"),
         (lambda d: d["wind"].update(speed="11 kg"), "wind.speed"),
     ],
-    ids=["unknown key", "task not available", "bad base"],
+    ids=["unknown key", "unknown task", "bad base"],
 )
 def test_bad_study_file_is_one_line_and_exit_2(case_u_path, tmp_path, capsys, edit, text):
     data = {**copy.deepcopy(read_yaml(case_u_path)), "study": {"grid": {"wind.speed": ["6 kn"]}}}

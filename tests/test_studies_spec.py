@@ -90,10 +90,9 @@ def test_bad_study_blocks(base):
 
 
 @pytest.mark.parametrize("task", ["min_launch_temperature", "min_fuel"])
-def test_optimisation_tasks_are_not_available_yet(base, task):
-    with pytest.raises(ScenarioError) as info:
-        _study(base, {"task": task, "grid": {"wind.speed": [1.0]}})
-    assert f"task {task!r} is not available yet" in str(info.value) and info.value.key_path == "study.task"
+def test_optimisation_tasks_are_registered(base, task):
+    study = _study(base, {"task": task, "grid": {"wind.speed": [1.0]}})
+    assert study.task.name == task and study.task.available
 
 
 MONTE_CARLO = {
@@ -128,7 +127,7 @@ def test_monte_carlo_is_reproducible_and_follows_the_distributions(base):
     [
         ({"seed": None}, "study.monte_carlo.seed", "missing required key 'seed'"),
         ({"samples": 0}, "study.monte_carlo.samples", "whole number"),
-        ({"event": "obstacle_struck"}, "study.monte_carlo.event", "valid events: ground_contact"),
+        ({"event": "obstacle_hit"}, "study.monte_carlo.event", "valid events: ground_contact, obstacle_struck"),
         ({"confidence": 95}, "study.monte_carlo.confidence", "(0, 1)"),
         ({"distributions": {"balloon.lift_coefficient": {"unifrom": [0.2, 0.3]}}}, "study.monte_carlo.distributions.balloon.lift_coefficient", "did you mean 'uniform'"),
         ({"distributions": {"balloon.lift_coefficient": {"uniform": [0.3, 0.2]}}}, "study.monte_carlo.distributions.balloon.lift_coefficient.uniform", "low < high"),

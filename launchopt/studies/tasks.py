@@ -5,13 +5,14 @@ A task is a plain function ``task(scenario, options) -> result`` where
 (str) and ``summary`` (a JSON-ready dict of figures, nested dicts allowed).
 Tasks are named in the registry by ``"module:function"`` so a worker process
 or a Dask worker imports the function itself; nothing is registered at run
-time. Only ``simulate`` is available now; the optimisation tasks are listed
-with ``target=None`` until :mod:`launchopt.ocp` provides them: a study asking
-for one is a :class:`~launchopt.errors.ScenarioError`.
+time. ``simulate`` runs :func:`launchopt.simulate`; ``min_launch_temperature``
+and ``min_fuel`` run :func:`launchopt.optimize` with the scenario's
+``optimize:`` block (one built solver per process serves every point).
 
 An event is a yes/no question about one point's flat summary (the columns of
-``results.csv``): ``ground_contact`` now, ``obstacle_struck`` once obstacles
-are part of a scenario. A Monte Carlo study estimates the probability of one.
+``results.csv``): ``ground_contact``, and ``obstacle_struck`` (the flight passes
+an obstacle of the scenario below its height). A Monte Carlo study estimates
+the probability of one.
 """
 
 from __future__ import annotations
@@ -81,8 +82,14 @@ def _ground_contact(flat: Mapping[str, Any]) -> bool | None:
     return flat.get("ground_contact_time_s") is not None
 
 
+def _obstacle_struck(flat: Mapping[str, Any]) -> bool | None:
+    value = flat.get("obstacle_struck")
+    return None if value is None else bool(value)
+
+
 EVENTS: dict[str, Event] = {
     "ground_contact": Event("ground_contact", "the basket touches the ground after lift-off within the horizon", _ground_contact),
+    "obstacle_struck": Event("obstacle_struck", "the flight passes an obstacle below its height", _obstacle_struck),
 }
 
 TASKS: dict[str, TaskSpec] = {
@@ -90,13 +97,19 @@ TASKS: dict[str, TaskSpec] = {
         "simulate",
         "launchopt.studies.tasks:simulate_task",
         options={"method": OptionKey(choices=tuple(m.value for m in Method)), "step": OptionKey(unit="s")},
-        events=("ground_contact",),
+        events=("ground_contact", "obstacle_struck"),
         description="simulate the launch; the summary of launchopt simulate",
     ),
     "min_launch_temperature": TaskSpec(
-        "min_launch_temperature", None, description="least release temperature that clears the ground and obstacles"
+        "min_launch_temperature",
+        "launchopt.studies.tasks:min_launch_temperature_task",
+        description="least release temperature that clears the ground and obstacles (launchopt optimize)",
     ),
-    "min_fuel": TaskSpec("min_fuel", None, description="least propane burnt by a burner schedule that clears everything"),
+    "min_fuel": TaskSpec(
+        "min_fuel",
+        "launchopt.studies.tasks:min_fuel_task",
+        description="least propane burnt by a burner schedule that clears everything (launchopt optimize)",
+    ),
 }
 
 
@@ -172,6 +185,38 @@ def simulate_task(scenario, options: Mapping[str, Any]) -> dict:
     """
     from ..simulate import simulate
 
+    from ..obstacles import achieved_clearance
+
     trajectory = simulate(scenario, method=options.get("method"), step=options.get("step"))
     summary = trajectory.summary()
+    if scenario.obstacles:
+        struck = []
+        for obstacle in scenario.obstacles:
+            least = achieved_clearance(obstacle, trajectory.x, trajectory.z)
+            if least is not None and least < obstacle.height:
+                struck.append(obstacle.name)
+        summary["obstacle_struck"] = bool(struck)
+        summary["obstacles_struck"] = ", ".join(struck)
     return {"success": True, "status": summary["status"], "message": summary["message"], "summary": summary}
+
+
+def _optimize_task(scenario, task: str) -> dict:
+    from ..optimize import optimize
+
+    result = optimize(scenario, task=task)
+    summary = result.summary()
+    return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}
+
+
+def min_launch_temperature_task(scenario, options: Mapping[str, Any]) -> dict:
+    """Task ``min_launch_temperature``: :func:`launchopt.optimize` with the scenario's optimize block.
+
+    ``success`` is the result's: Ipopt converged and the re-simulation clears
+    everything; an infeasible point is a record with success False.
+    """
+    return _optimize_task(scenario, "min_launch_temperature")
+
+
+def min_fuel_task(scenario, options: Mapping[str, Any]) -> dict:
+    """Task ``min_fuel``: :func:`launchopt.optimize` with the scenario's optimize block."""
+    return _optimize_task(scenario, "min_fuel")
