@@ -20,6 +20,7 @@ import casadi as ca
 import numpy as np
 
 from .analysis import closed_forms
+from .compiled import compiled
 from .errors import SolverError
 from .model import Model, ModelOptions, build_model, model_options
 from .params import AfterContact, Method, Scenario, ThermalModel
@@ -89,7 +90,8 @@ def integrate(options: ModelOptions, method: Method, x0: np.ndarray, controls: n
     n_steps = controls.shape[1]
     if method is not Method.CVODES:
         return np.asarray(grid_function(options, method, n_steps)(x0, controls, p, h)).T
-    switches = [0] + [k for k in range(1, n_steps) if np.any(controls[:, k] != controls[:, k - 1])] + [n_steps]
+    changes = np.nonzero(np.any(np.diff(controls, axis=1) != 0.0, axis=0))[0] + 1
+    switches = [0, *changes.tolist(), n_steps]
     pieces, state = [], np.asarray(x0, dtype=float)
     for k0, k1 in zip(switches[:-1], switches[1:]):
         piece = np.asarray(_cvodes_grid(options, k1 - k0, rtol, atol)(state, controls[:, k0], p, h)).T
@@ -106,7 +108,8 @@ def grid_function(options: ModelOptions, method: Method, n_steps: int) -> ca.Fun
     n_states x n_steps. For cvodes use :func:`integrate`.
     """
     model = build_model(options)
-    one_step = _fixed_step(model, method).mapaccum(n_steps)
+    # One step compiled to C when LAUNCHOPT_JIT=1 (small, compiled once per model and method).
+    one_step = compiled(_fixed_step(model, method)).mapaccum(n_steps)
     x0 = ca.MX.sym("x0", model.n_states)
     controls = ca.MX.sym("U", model.n_controls, n_steps)
     p = ca.MX.sym("p", model.n_parameters)
