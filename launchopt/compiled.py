@@ -23,8 +23,9 @@ import tempfile
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
-__all__ = ["compiled", "jit_enabled", "cache_directory"]
+__all__ = ["compiled", "jit_enabled", "cache_directory", "evaluate"]
 
 _NOTICED: set[str] = set()
 
@@ -91,3 +92,46 @@ def _build(function: ca.Function, name: str, key: str, directory: Path, library:
             check=True, capture_output=True, timeout=300,
         )
         os.replace(partial, library)  # atomic: a reader never loads half a library
+
+
+def evaluate(function: ca.Function, *args) -> list[np.ndarray]:
+    """Numeric call of a dense ``function`` with numpy in and out, without DM conversions.
+
+    ``function(*args)`` returns DMs, and turning a DM into numpy goes through a
+    Python list of its elements (about 0.1 us an entry: 0.3 ms for 600 samples
+    of 6 states). This evaluates through ``Function.buffer`` into numpy arrays
+    instead; the arithmetic is the same call, so the results are bit for bit
+    those of ``function(*args)`` (tests/test_compiled.py).
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Dense inputs and outputs.
+    *args : array-like
+        One per input, of the input's shape exactly (a scalar for 1 x 1, a 1-D
+        array for a column); no broadcasting.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        The outputs, each of the output's 2-D shape.
+    """
+    buffer, trigger = function.buffer()
+    keep = []  # the buffer holds raw pointers: the arrays must outlive trigger()
+    for i, value in enumerate(args):
+        rows, cols = function.size_in(i)
+        array = np.asarray(value, dtype=float)
+        if array.size != rows * cols:
+            raise ValueError(f"{function.name()} input {i}: expected {rows} x {cols} values, got shape {array.shape}")
+        column_major = np.ascontiguousarray(array.reshape(rows, cols).T)
+        keep.append(column_major)
+        buffer.set_arg(i, memoryview(column_major))
+    outputs = []
+    for i in range(function.n_out()):
+        rows, cols = function.size_out(i)
+        out = np.empty((cols, rows))
+        outputs.append(out)
+        buffer.set_res(i, memoryview(out))
+    trigger()
+    del buffer, keep
+    return [out.T for out in outputs]

@@ -20,13 +20,13 @@ import casadi as ca
 import numpy as np
 
 from .analysis import closed_forms
-from .compiled import compiled
+from .compiled import compiled, evaluate
 from .errors import SolverError
 from .model import Model, ModelOptions, build_model, model_options
 from .params import AfterContact, Method, Scenario, ThermalModel
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
-__all__ = ["simulate", "integrate", "step_function", "grid_function"]
+__all__ = ["simulate", "integrate", "step_function", "grid_function", "interpreted_grid"]
 
 _EVENT_TIME_TOLERANCE = 1e-9  # [s]
 
@@ -89,15 +89,28 @@ def integrate(options: ModelOptions, method: Method, x0: np.ndarray, controls: n
     """States after each step of length h: n_steps x n_states, for controls n_controls x n_steps."""
     n_steps = controls.shape[1]
     if method is not Method.CVODES:
-        return np.asarray(grid_function(options, method, n_steps)(x0, controls, p, h)).T
+        return evaluate(grid_function(options, method, n_steps), x0, controls, p, h)[0].T
     changes = np.nonzero(np.any(np.diff(controls, axis=1) != 0.0, axis=0))[0] + 1
     switches = [0, *changes.tolist(), n_steps]
     pieces, state = [], np.asarray(x0, dtype=float)
     for k0, k1 in zip(switches[:-1], switches[1:]):
-        piece = np.asarray(_cvodes_grid(options, k1 - k0, rtol, atol)(state, controls[:, k0], p, h)).T
+        piece = evaluate(_cvodes_grid(options, k1 - k0, rtol, atol), state, controls[:, k0], p, h)[0].T
         pieces.append(piece)
         state = piece[-1]
     return np.vstack(pieces)
+
+
+@functools.lru_cache(maxsize=64)
+def interpreted_grid(options: ModelOptions, method: Method, n_steps: int) -> ca.Function:
+    """The fixed-step grid ``(x0, U, p, h) -> X`` as a CasADi Function, never compiled (see :func:`grid_function`)."""
+    model = build_model(options)
+    one_step = _fixed_step(model, method).mapaccum(n_steps)
+    x0 = ca.MX.sym("x0", model.n_states)
+    controls = ca.MX.sym("U", model.n_controls, n_steps)
+    p = ca.MX.sym("p", model.n_parameters)
+    h = ca.MX.sym("h")
+    states = one_step(x0, controls, ca.repmat(p, 1, n_steps), ca.repmat(h, 1, n_steps))
+    return ca.Function(f"{method.value}_grid_{n_steps}", [x0, controls, p, h], [states], ["x0", "U", "p", "h"], ["X"])
 
 
 @functools.lru_cache(maxsize=64)
@@ -106,16 +119,14 @@ def grid_function(options: ModelOptions, method: Method, n_steps: int) -> ca.Fun
 
     ``U`` is n_controls x n_steps (control held over each step), ``X`` is
     n_states x n_steps. For cvodes use :func:`integrate`.
+
+    With ``LAUNCHOPT_JIT=1`` the whole grid is compiled to C (a loop over the
+    step, not an unrolled expression: about 0.5 s once per model, method and
+    number of steps, then cached on disk), about 4x faster than the CasADi
+    virtual machine for case U; the same operations, equal to the interpreted
+    grid to 1e-12 relative (tests/test_compiled.py; measured bit for bit).
     """
-    model = build_model(options)
-    # One step compiled to C when LAUNCHOPT_JIT=1 (small, compiled once per model and method).
-    one_step = compiled(_fixed_step(model, method)).mapaccum(n_steps)
-    x0 = ca.MX.sym("x0", model.n_states)
-    controls = ca.MX.sym("U", model.n_controls, n_steps)
-    p = ca.MX.sym("p", model.n_parameters)
-    h = ca.MX.sym("h")
-    states = one_step(x0, controls, ca.repmat(p, 1, n_steps), ca.repmat(h, 1, n_steps))
-    return ca.Function(f"{method.value}_grid_{n_steps}", [x0, controls, p, h], [states], ["x0", "U", "p", "h"], ["X"])
+    return compiled(interpreted_grid(options, method, n_steps))
 
 
 @functools.lru_cache(maxsize=16)
@@ -169,6 +180,27 @@ def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray
     return c, state_c
 
 
+def step_controls(burners, t: np.ndarray) -> np.ndarray:
+    """``burners.fraction(t[k], t[k + 1])`` for every step, vectorised (same arithmetic, same order). [-]"""
+    t0, t1 = t[:-1], t[1:]
+    if burners.count == 0:
+        return np.zeros(t0.size)
+    burning = np.zeros(t0.size)
+    for b in burners.schedule:
+        burning = burning + b.burners * np.maximum(0.0, np.minimum(b.end, t1) - np.maximum(b.start, t0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(t1 > t0, burning / (burners.count * (t1 - t0)), 0.0)
+
+
+@functools.lru_cache(maxsize=64)
+def _mapped_outputs(options: ModelOptions, count: int) -> ca.Function:
+    """The model's outputs at ``count`` samples sharing one parameter vector."""
+    model = build_model(options)
+    x, u = ca.MX.sym("X", model.n_states, count), ca.MX.sym("U", model.n_controls, count)
+    p = ca.MX.sym("p", model.n_parameters)
+    return ca.Function(f"outputs_{count}", [x, u, p], [model.outputs.map(count)(x, u, p)])
+
+
 def simulate(scenario: Scenario, method: Method | str | None = None, step: float | None = None) -> Trajectory:
     """Simulate a launch.
 
@@ -215,14 +247,15 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     n_steps = max(1, math.ceil(settings.duration / step - 1e-9))
     h = settings.duration / n_steps
     t = h * np.arange(n_steps + 1)
-    controls = np.array([[scenario.burners.fraction(t[k], t[k + 1]) for k in range(n_steps)]])
+    controls = step_controls(scenario.burners, t)[None, :]
     # Sample k carries the control of the step that starts there (the last sample repeats the last step).
     control_samples = np.vstack([controls.T, controls.T[-1:]])
     forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch, model.wind_speed(scenario.launch.height, p))
     z_index = model.state_index("z")
 
     def finish(t, states, control_samples, status, message, contacts=()):
-        outputs = np.asarray(model.outputs.map(len(t))(states.T, control_samples.T, p)).T
+        (outputs,) = evaluate(_mapped_outputs(options, len(t)), states.T, control_samples.T, p)
+        outputs = outputs.T
         if not (np.all(np.isfinite(states)) and np.all(np.isfinite(outputs))):
             raise SolverError(f"scenario {scenario.name!r}: {method.value} produced non-finite values", status="non_finite")
         return Trajectory(

@@ -23,7 +23,8 @@ import numpy as np
 import launchopt
 from launchopt.model import build_model, model_options
 from launchopt.params import Method
-from launchopt.simulate import integrate
+from launchopt.compiled import compiled, evaluate
+from launchopt.simulate import integrate, interpreted_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -72,7 +73,9 @@ def bench_single_launch(scenario, repeats: int) -> dict:
     ours_cvodes = lambda: integrate(model.options, Method.CVODES, x0, controls, p, h, 1e-8, 1e-10)
     ours_rk4 = lambda: integrate(model.options, Method.RK4, x0, controls, p, h)
     ours_simulate = lambda: launchopt.simulate(scenario)
-    t_peer, t_cvodes, t_rk4, t_sim = (median_time(f, repeats) for f in (peer, ours_cvodes, ours_rk4, ours_simulate))
+    grid_c = compiled(interpreted_grid(model.options, Method.RK4, n), enable=True)  # C, cached on disk; interpreted without a compiler
+    ours_rk4_c = lambda: evaluate(grid_c, x0, controls, p, h)[0]
+    t_peer, t_cvodes, t_rk4, t_sim, t_rk4_c = (median_time(f, repeats) for f in (peer, ours_cvodes, ours_rk4, ours_simulate, ours_rk4_c))
     z_peer = peer().y[2]
     z_cvodes = np.concatenate([[x0[2]], ours_cvodes()[:, 2]])
     z_rk4 = np.concatenate([[x0[2]], ours_rk4()[:, 2]])
@@ -85,6 +88,9 @@ def bench_single_launch(scenario, repeats: int) -> dict:
         "speedup_cvodes": t_peer / t_cvodes,
         "speedup_rk4": t_peer / t_rk4,
         "speedup_simulate": t_peer / t_sim,
+        "rk4_compiled_s": t_rk4_c,
+        "speedup_rk4_compiled": t_peer / t_rk4_c,
+        "max_abs_difference_rk4_compiled_vs_interpreted": float(np.max(np.abs(ours_rk4_c().T - ours_rk4()))),
         "max_abs_z_difference_cvodes_vs_peer_m": float(np.max(np.abs(z_cvodes - z_peer))),
         "max_abs_z_difference_rk4_vs_peer_m": float(np.max(np.abs(z_rk4 - z_peer))),
         "goal": ">= 10x",
@@ -137,8 +143,15 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, seed: int = 1) -
     }
     stop = dataclasses.replace(scenario, ground=dataclasses.replace(scenario.ground, after_contact=launchopt.params.AfterContact.STOP))
     start = time.perf_counter()
-    columns = launchopt.simulate_many(stop, draws, method="rk4")
+    columns = launchopt.simulate_many(stop, draws, method="rk4", jit=False)
     ours = time.perf_counter() - start
+    # Compiled map: compile (about 1 s, cached on disk) on a first batch, then time the whole run.
+    launchopt.simulate_many(stop, {k: v[: min(256, samples)] for k, v in draws.items()}, method="rk4", jit=True)
+    start = time.perf_counter()
+    columns_c = launchopt.simulate_many(stop, draws, method="rk4", jit=True)
+    ours_c = time.perf_counter() - start
+    finals_i = np.column_stack([columns[k] for k in ("final_distance_m", "final_height_m", "final_vertical_speed_m_s")])
+    finals_c = np.column_stack([columns_c[k] for k in ("final_distance_m", "final_height_m", "final_vertical_speed_m_s")])
     duration = scenario.simulation.duration
     finals, start = [], time.perf_counter()
     for k in range(peer_subset):
@@ -160,6 +173,9 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, seed: int = 1) -
         "peer_s_scaled": peer,
         "peer_subset": peer_subset,
         "speedup": peer / ours,
+        "ours_compiled_s": ours_c,
+        "speedup_compiled": peer / ours_c,
+        "max_relative_difference_compiled_vs_interpreted": float(np.max(np.abs(finals_c - finals_i) / np.maximum(1.0, np.abs(finals_i)))),
         "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
         "goal": ">= 50x, final states within 1e-4 relative",
         "note": f"the solve_ivp loop was timed on {peer_subset} points and scaled to {samples}",
@@ -321,6 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'benchmark':52s} {'ours':>10s} {'peer':>10s} {'ratio':>8s}  goal")
     print(f"{'one case-U launch, cvodes (built, reused)':52s} {single['cvodes_s'] * 1e3:8.2f}ms {single['peer_s'] * 1e3:8.2f}ms {single['speedup_cvodes']:7.1f}x  {single['goal']}")
     print(f"{'one case-U launch, RK4 0.1 s (built, reused)':52s} {single['rk4_s'] * 1e3:8.2f}ms {single['peer_s'] * 1e3:8.2f}ms {single['speedup_rk4']:7.1f}x")
+    print(f"{'one case-U launch, RK4 0.1 s compiled to C (opt-in)':52s} {single['rk4_compiled_s'] * 1e3:8.2f}ms {single['peer_s'] * 1e3:8.2f}ms {single['speedup_rk4_compiled']:7.1f}x")
     print(f"{'one case-U launch, launchopt.simulate() whole':52s} {single['simulate_s'] * 1e3:8.2f}ms {single['peer_s'] * 1e3:8.2f}ms {single['speedup_simulate']:7.1f}x")
     print(f"  agreement with the peer: max |dz| cvodes {single['max_abs_z_difference_cvodes_vs_peer_m']:.1e} m, rk4 {single['max_abs_z_difference_rk4_vs_peer_m']:.1e} m")
     print("simulation time vs horizon: " + ", ".join(f"{r['horizon_s']} s: {r['simulate_s'] * 1e3:.1f} ms" for r in results["horizon_growth"]))
@@ -328,6 +345,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{r['intervals']}: {r['total_s'] * 1e3:.0f} ms, {r['iterations']} it" for r in results["ocp_growth"]))
     mc = results["monte_carlo"]
     print(f"{'Monte Carlo, ' + str(mc['samples']) + ' launches, simulate_many RK4':52s} {mc['ours_s']:8.2f}s  {mc['peer_s_scaled']:8.2f}s {mc['speedup']:7.1f}x  {mc['goal']}")
+    print(f"{'Monte Carlo, same, compiled map (jit=True, opt-in)':52s} {mc['ours_compiled_s']:8.2f}s  {mc['peer_s_scaled']:8.2f}s {mc['speedup_compiled']:7.1f}x  (compiled vs interpreted {mc['max_relative_difference_compiled_vs_interpreted']:.0e} rel.)")
     print(f"  {mc['note']}; max relative final-state difference {mc['max_relative_final_state_difference']:.1e}")
     mf = results["min_fuel"]
     print(f"{'min_fuel, ' + str(mf['intervals']) + ' intervals (built solver reused)':52s} {mf['ours_s']:8.2f}s  {mf['peer_s']:8.2f}s {mf['speedup']:7.1f}x  {mf['goal']}")

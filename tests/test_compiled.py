@@ -49,3 +49,37 @@ def test_benchmark_smoke(tmp_path):
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr
     assert out.exists() and "one case-U launch" in result.stdout
+
+
+def test_evaluate_equals_the_function_call(case_u):
+    # The numpy buffer path is the same call: bit for bit, and it refuses a wrong shape.
+    from launchopt.compiled import evaluate
+    from launchopt.simulate import interpreted_grid
+
+    model = build_model(model_options(case_u))
+    grid = interpreted_grid(model.options, Method.RK4, 50)
+    p, x0, controls = model.parameters(case_u), model.scenario_initial_state(case_u), np.zeros((1, 50))
+    (fast,) = evaluate(grid, x0, controls, p, 0.1)
+    np.testing.assert_array_equal(fast, grid(x0, controls, p, 0.1).full())
+    with pytest.raises(ValueError, match="expected 1 x 50"):
+        evaluate(grid, x0, np.zeros((1, 49)), p, 0.1)
+
+
+@pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler on this machine")
+def test_compiled_grid_and_batch_equal_interpreted(case_u, tmp_path, monkeypatch):
+    # The compiled grid (LAUNCHOPT_JIT) and simulate_many(jit=True): same arithmetic, to 1e-12 relative.
+    from launchopt.compiled import evaluate
+    from launchopt.simulate import interpreted_grid
+    from launchopt.studies import simulate_many
+
+    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
+    model = build_model(model_options(case_u))
+    grid = interpreted_grid(model.options, Method.RK4, 100)
+    fast = compiled(grid, enable=True)
+    assert fast is not grid
+    p, x0, controls = model.parameters(case_u), model.scenario_initial_state(case_u), np.zeros((1, 100))
+    np.testing.assert_allclose(evaluate(fast, x0, controls, p, 0.1)[0], evaluate(grid, x0, controls, p, 0.1)[0], rtol=1e-12, atol=1e-12)
+    overrides = {"wind.speed": [0.0, 3.0, 5.66, 8.0], "balloon.inert_mass": [760.0, 820.0, 880.0, 800.0]}
+    slow, quick = simulate_many(case_u, overrides, jit=False), simulate_many(case_u, overrides, jit=True)
+    for name in ("max_height_m", "final_distance_m", "final_height_m", "final_vertical_speed_m_s", "ground_contact_time_s"):
+        np.testing.assert_allclose(quick[name], slow[name], rtol=1e-12, atol=1e-12, equal_nan=True)

@@ -451,3 +451,15 @@ def test_summary_with_ground_contact_is_json(sinking):
     assert SUMMARY_KEYS <= summary.keys()
     assert set(summary["ground_contact"]) >= {"time_s", "distance_m", "vertical_speed_m_s"}
     assert json.loads(json.dumps(summary, allow_nan=False)) == summary
+
+
+def test_step_controls_equal_the_schedule_fraction():
+    # The vectorised control grid is Burners.fraction step by step, bit for bit.
+    from launchopt.params import Burn, Burners
+    from launchopt.simulate import step_controls
+
+    burners = Burners(count=2, schedule=(Burn(start=0.25, end=3.0, burners=1), Burn(start=3.0, end=7.3, burners=2)))
+    t = 0.1 * np.arange(101)
+    expected = [burners.fraction(t[k], t[k + 1]) for k in range(100)]
+    assert list(step_controls(burners, t)) == expected
+    assert not step_controls(Burners(), t).any()

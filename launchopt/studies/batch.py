@@ -15,10 +15,15 @@ touchdown with ``after_contact: continue`` the fixed step crosses the stiff
 penalty ground model and differs by up to 0.2 m/s in the touchdown speed and
 decimetres in the bounce.
 
-Speed (400 points of case U, wind 0-16 kn x 750-900 kg, one process): 1.7 ms
-per point, against 4.4 ms for ``simulate`` with RK4 in a loop (2.6x) and
-11.8 ms with cvodes (7x). A thread map (``map(N, "thread", 2)``) was slower
-than the serial map here; the parallelism is the study's processes.
+Speed (case U, 60 s at 0.1 s, 1,000 points, shared 2-CPU machine, one process):
+about 1.2 ms per point interpreted, of which about 1 ms is the CasADi virtual
+machine running the RK4 steps; 0.2 ms with ``jit=True`` (the mapped grid
+compiled to C; bit for bit the interpreted result). Results come back through
+``Function.buffer`` into numpy (no DM conversion) and the summaries are numpy
+over all points; what is left in Python per point is the validation of its
+parameter dataclasses and its parameter vector (about 0.1 ms). A thread map
+(``map(N, "thread", 2)``) was no faster than the serial map here; the
+parallelism is the study's processes.
 """
 
 from __future__ import annotations
@@ -36,7 +41,8 @@ from ..errors import ParameterError, ScenarioError, SolverError
 from ..model import build_model, model_options
 from ..params import AfterContact, Method, Scenario, ThermalModel
 from ..scenario import SCHEMA
-from ..simulate import grid_function, simulate, step_function
+from ..compiled import compiled, evaluate, jit_enabled
+from ..simulate import interpreted_grid, simulate, step_function
 from .keys import KeyKind, resolve_key
 from .results import flatten
 
@@ -97,11 +103,23 @@ def _quadratic_peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 
 @functools.lru_cache(maxsize=32)
-def _mapped_grid(options, method: Method, n_steps: int, batch: int) -> ca.Function:
-    return grid_function(options, method, n_steps).map(batch)
+def _mapped_grid(options, method: Method, n_steps: int, batch: int, jit: bool) -> ca.Function:
+    """``(X0, U, P, h) -> X`` for ``batch`` points (columns of X0 and P) sharing U and h.
+
+    Its inputs have exactly the shapes of the call, so :func:`evaluate` fills
+    numpy arrays without DM conversions. With ``jit`` the map over the points
+    is compiled to C as a whole (a loop over points and steps; about 1 s once
+    per grid and batch size, cached on disk).
+    """
+    grid = interpreted_grid(options, method, n_steps)
+    mapped = compiled(grid.map(batch), enable=True) if jit else grid.map(batch)
+    model = build_model(options)
+    x0, p = ca.MX.sym("X0", model.n_states, batch), ca.MX.sym("P", model.n_parameters, batch)
+    controls, h = ca.MX.sym("U", model.n_controls, n_steps), ca.MX.sym("h")
+    return ca.Function(f"batch_{mapped.name()}", [x0, controls, p, h], [mapped(x0, controls, p, h)], ["X0", "U", "P", "h"], ["X"])
 
 
-def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float, batch_size: int) -> np.ndarray:
+def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float, batch_size: int, jit: bool) -> np.ndarray:
     """States at every sample, (points, n_steps + 1, n_states), through the mapped grid Function."""
     count, n_states = x0.shape
     n_steps = controls.shape[1]
@@ -111,8 +129,8 @@ def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p:
         stop = min(start + batch_size, count)
         width = min(batch_size, count)
         pad = np.r_[np.arange(start, stop), np.full(width - (stop - start), stop - 1)]
-        mapped = _mapped_grid(options, method, n_steps, width)
-        states = mapped(x0[pad].T, controls, p[pad].T, h).full()  # n_states x (n_steps * width), point-major
+        mapped = _mapped_grid(options, method, n_steps, width, jit)
+        (states,) = evaluate(mapped, x0[pad].T, controls, p[pad].T, h)  # n_states x (n_steps * width), point-major
         out[start:stop, 1:] = states.reshape(n_states, width, n_steps).transpose(1, 2, 0)[: stop - start]
     return out
 
@@ -203,7 +221,8 @@ def _store(columns: dict, i: int, values: Mapping[str, Any]) -> None:
             columns[name][i] = value
 
 
-def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Method | str | None = None, *, batch_size: int = 256) -> dict[str, np.ndarray]:
+def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Method | str | None = None, *, batch_size: int = 256,
+                  jit: bool | None = None) -> dict[str, np.ndarray]:
     """Simulate one launch for many parameter values at once.
 
     Parameters
@@ -220,6 +239,10 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
         :func:`launchopt.simulate` point by point (the reference). Default rk4.
     batch_size : int
         Points per mapped call (bounds the memory: batch x steps x states floats).
+    jit : bool, optional
+        Compile the mapped grid to C (:mod:`launchopt.compiled`; same
+        arithmetic, equal to the interpreted batch to 1e-12 relative); default
+        ``LAUNCHOPT_JIT``. Without a C compiler: the interpreted map, with a notice.
 
     Returns
     -------
@@ -255,7 +278,7 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
             except SolverError as exc:
                 _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
         return columns
-    _simulate_vectorised(scenario, scenarios, method, batch_size, columns)
+    _simulate_vectorised(scenario, scenarios, method, batch_size, jit_enabled() if jit is None else bool(jit), columns)
     return columns
 
 
@@ -266,7 +289,7 @@ def _from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
     return values
 
 
-def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], method: Method, batch_size: int, columns: dict) -> None:
+def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], method: Method, batch_size: int, jit: bool, columns: dict) -> None:
     settings = base.simulation
     n_steps = max(1, math.ceil(settings.duration / settings.step - 1e-9))
     h = settings.duration / n_steps
@@ -279,7 +302,7 @@ def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], meth
     if indices.size == 0:
         return
     p = np.array([free.parameters(scenarios[i]) for i in indices])
-    x0 = np.array([free.scenario_initial_state(scenarios[i]) for i in indices])
+    x0 = _initial_states(free, [scenarios[i] for i in indices], p)
     accel = np.asarray(free.rhs.map(indices.size)(x0.T, base.burners.fraction(0.0, settings.step), p.T))[free.state_index("vz")]
     on_ground = np.array([scenarios[i].launch.height <= 0.0 and scenarios[i].launch.vertical_speed <= 0.0 for i in indices])
     held = on_ground & (accel <= 0.0)
@@ -293,8 +316,23 @@ def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], meth
         for j in np.nonzero(still)[0]:
             _store(columns, indices[j], _point_columns(scenarios[indices[j]], t[:1], x0[j : j + 1], model.state_names, "no_liftoff", 0, None))
         if group.any():
-            states = _integrate(options, method, x0[group], controls, p[group], h, batch_size)
+            states = _integrate(options, method, x0[group], controls, p[group], h, batch_size, jit)
             _finish_group(scenarios, indices[group], states, held[group], t, controls, p[group], h, step_function(options, method), model, columns)
+
+
+def _initial_states(model, scenarios: list, p: np.ndarray) -> np.ndarray:
+    """``model.scenario_initial_state`` of every point, the wind at release from one mapped call."""
+    probe = np.zeros((len(scenarios), model.n_states))
+    probe[:, model.state_index("z")] = [s.launch.height for s in scenarios]
+    probe[:, model.state_index("Tg")] = 373.15  # as Model.wind_speed: w does not depend on it
+    (outputs,) = evaluate(_mapped_outputs(model, len(scenarios)), probe.T, np.zeros((model.n_controls, len(scenarios))), p.T)
+    wind = outputs[model.output_names.index("wind_speed")]
+    return np.array([model.initial_state(s.launch, float(w)) for s, w in zip(scenarios, wind)])
+
+
+@functools.lru_cache(maxsize=32)
+def _mapped_outputs(model, count: int) -> ca.Function:
+    return model.outputs.map(count)
 
 
 def _release_outputs(model, columns: dict, indices: np.ndarray, x0: np.ndarray, control: np.ndarray, p: np.ndarray) -> None:
@@ -327,12 +365,83 @@ def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, 
         tau, state_c = _locate_contacts(stepper, states[rows, k], controls[0, k], p[rows], h, iz)
         state_c[:, iz] = 0.0
         located = {int(r): (int(k[j]), float(t[k[j]] + tau[j]), state_c[j]) for j, r in enumerate(rows)}
-    for j, i in enumerate(indices):
-        if not finite[j]:
-            _store(columns, i, {"status": "non_finite", "message": "the integration produced non-finite values"})
-            continue
-        contact = located.get(j)
-        stops = contact is not None and scenarios[i].ground.after_contact is AfterContact.STOP
-        status = "no_liftoff" if stuck[j] else ("ground_contact" if stops else "completed")
-        count = 0 if contact is None else (1 if stops else int(crossing[j].sum()))
-        _store(columns, i, _point_columns(scenarios[i], t, states[j], model.state_names, status, count, contact))
+    stops = touches & (scenarios[int(indices[0])].ground.after_contact is AfterContact.STOP)
+    ok = np.nonzero(finite)[0]
+    bad = indices[~finite]
+    columns["status"][bad] = "non_finite"
+    columns["message"][bad] = "the integration produced non-finite values"
+    if ok.size == 0:
+        return
+    limits = np.array([scenarios[int(i)].thermal.never_exceed_temperature for i in indices[ok]])
+    values = _summary_columns(t, states[ok], model.state_names, stops[ok], located, ok, limits)
+    rows = indices[ok]
+    status = np.where(stuck[ok], "no_liftoff", np.where(stops[ok], "ground_contact", "completed"))
+    columns["status"][rows] = status
+    columns["success"][rows] = True
+    columns["lifted_off"][rows] = status != "no_liftoff"
+    columns["event_ground_contact"][rows] = touches[ok]
+    columns["ground_contacts_count"][rows] = np.where(touches[ok], np.where(stops[ok], 1, crossing[ok].sum(axis=1)), 0)
+    for name, value in values.items():
+        columns[name][rows] = value
+
+
+def _summary_columns(t, states, names, stops, located, rows, limits) -> dict[str, np.ndarray]:
+    """Summary fields of many points from their samples, vectorised (as :func:`_point_columns`).
+
+    A point that stops at ground contact ends with the contact sample after
+    sample k; its later samples are masked out.
+    """
+    ix, iu, iz, ivz, itg, ifuel = (names.index(n) for n in ("x", "u", "z", "vz", "Tg", "fuel_mass"))
+    count, samples, _ = states.shape
+    times, states = np.tile(t, (count, 1)), states.copy()
+    last = np.full(count, samples - 1)
+    contact = np.zeros(count, bool)
+    contact_time, contact_state = np.full(count, np.nan), np.full((count, states.shape[2]), np.nan)
+    for j, r in enumerate(rows):
+        if int(r) in located:
+            k, time_c, state_c = located[int(r)]
+            contact[j], contact_time[j], contact_state[j] = True, time_c, state_c
+            if stops[j]:
+                states[j, k + 1], times[j, k + 1], last[j] = state_c, time_c, k + 1
+    valid = np.arange(samples)[None, :] <= last[:, None]
+    point = np.arange(count)
+    z = np.where(valid, states[:, :, iz], -np.inf)
+    t_peak, z_peak = _quadratic_peaks(times, z, last)
+    segment = np.clip(np.where(t_peak < times[point, np.argmax(z, axis=1)], np.argmax(z, axis=1) - 1, np.argmax(z, axis=1)), 0, np.maximum(last - 1, 0))
+    t_a, t_b = times[point, segment], times[point, np.minimum(segment + 1, last)]
+    x_a, x_b = states[point, segment, ix], states[point, np.minimum(segment + 1, last), ix]
+    span = np.where(t_b > t_a, t_b - t_a, 1.0)
+    distance = np.where(t_b > t_a, x_a + (t_peak - t_a) / span * (x_b - x_a), x_a)
+    final = states[point, last]
+    tg_max = np.max(np.where(valid, states[:, :, itg], -np.inf), axis=1)
+    values = {
+        "max_height_m": z_peak, "time_of_max_height_s": t_peak, "distance_at_max_height_m": distance,
+        "max_ground_penetration_m": np.maximum(0.0, -np.min(np.where(valid, states[:, :, iz], np.inf), axis=1)),
+        "fuel_kg": final[:, ifuel], "max_envelope_temperature_K": tg_max, "never_exceed_exceeded": tg_max > limits,
+        "final_time_s": times[point, last], "final_distance_m": final[:, ix], "final_height_m": final[:, iz],
+        "final_slip_speed_m_s": final[:, iu], "final_vertical_speed_m_s": final[:, ivz],
+        "final_envelope_temperature_K": final[:, itg], "final_fuel_kg": final[:, ifuel],
+        "ground_contact_time_s": np.where(contact, contact_time, np.nan),
+        "ground_contact_distance_m": np.where(contact, contact_state[:, ix], np.nan),
+        "ground_contact_vertical_speed_m_s": np.where(contact, contact_state[:, ivz], np.nan),
+    }
+    return values
+
+
+def _quadratic_peaks(times: np.ndarray, y: np.ndarray, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_quadratic_peak` of every row (samples after ``last`` are -inf)."""
+    point = np.arange(y.shape[0])
+    k = np.argmax(y, axis=1)
+    inner = (k > 0) & (k < last)
+    km, kp = np.clip(k - 1, 0, None), np.minimum(k + 1, last)
+    t0, t1, t2 = times[point, km], times[point, k], times[point, kp]
+    y0, y1, y2 = y[point, km], y[point, k], y[point, kp]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = np.where(inner, (t0 - t1) * (t0 - t2) * (t1 - t2), 1.0)
+        a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
+        b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / denom
+        vertex = inner & (a < 0.0)
+        tv = np.where(vertex, -b / (2.0 * np.where(vertex, a, 1.0)), t1)
+        c = y1 - a * t1**2 - b * t1
+        yv = np.where(vertex, a * tv**2 + b * tv + c, y1)
+    return tv, yv
