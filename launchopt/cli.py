@@ -8,6 +8,7 @@ arguments, existing output directory); 3 solver or internal failure.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -86,11 +87,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
-    if args.command == "study":
-        from . import cli_study
-
-        return cli_study.run(args)  # handles its own errors and exit codes
     try:
+        if args.command == "study":
+            from . import cli_study
+
+            return cli_study.run(args)  # handles its own errors and exit codes
         return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
     except ScenarioError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
@@ -103,6 +104,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except OSError as exc:
         print(f"launchopt: error: cannot write output: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as exc:  # noqa: BLE001 - last resort: a bug of ours, reported in one line
+        if os.environ.get("LAUNCHOPT_DEBUG"):
+            raise
+        print(f"launchopt: internal error: {exc.__class__.__name__}: {exc} (a bug: please report it; "
+              "set LAUNCHOPT_DEBUG=1 for the traceback)", file=sys.stderr)
         return EXIT_FAILURE
 
 

@@ -35,6 +35,6 @@ simulation:
 study:
   task: min_launch_temperature
   grid:
-    wind.speed: {start: 2 kn, stop: 16 kn, num: 8}
+    wind.speed: {start: 0 kn, stop: 16 kn, num: 9}
     balloon.inert_mass: [700 kg, 750 kg, 800 kg, 850 kg, 900 kg]
   outputs: [min_launch_temperature_K]

@@ -107,6 +107,10 @@ def plot_contour(study: Study, rows: Sequence[Mapping[str, str]], output: str, a
     x, xlabel = _axis(study, first, numeric_column(rows, first.path))
     y, ylabel = _axis(study, second, numeric_column(rows, second.path))
     z = numeric_column(rows, output)
+    label = field_label(output)
+    if output.endswith("_K"):  # temperatures are shown to people in degC
+        z = z - 273.15
+        label = label.replace("[K]", "[degC]")
     grid_z = np.ma.masked_invalid(z.reshape(n0, n1)).T
     axis0, axis1 = x.reshape(n0, n1)[:, 0], y.reshape(n0, n1)[0, :]
     figure = ax.get_figure()
@@ -114,15 +118,19 @@ def plot_contour(study: Study, rows: Sequence[Mapping[str, str]], output: str, a
         filled = ax.contourf(axis0, axis1, grid_z, levels=12, cmap="viridis")
         lines = ax.contour(axis0, axis1, grid_z, levels=filled.levels[1:-1], colors="white", linewidths=0.5)
         ax.clabel(lines, lines.levels[::2], fmt="%.3g", fontsize="small")
-        figure.colorbar(filled, ax=ax, label=field_label(output))
+        figure.colorbar(filled, ax=ax, label=label)
     marks = _Marks(rows)
+    if marks.failed.any() and n0 > 1 and n1 > 1:  # hatch the region of failed points (e.g. infeasible)
+        failed = marks.failed.reshape(n0, n1).T.astype(float)
+        ax.contourf(axis0, axis1, failed, levels=[0.5, 1.5], colors="none", hatches=["//"])
+        ax.plot([], [], color="black", linestyle="none", marker="$//$", markersize=10, label="failed (e.g. infeasible)")
     ax.plot(x, y, ".", color="white", markersize=2, alpha=0.6)
     marks.draw(ax, x, y, failed_y=np.nan)
     if marks.failed.any():
         ax.plot(x[marks.failed], y[marks.failed], "x", color="black", linestyle="none")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_title(f"{study.name}: {field_label(output)}")
+    ax.set_title(f"{study.name}: {label}")
     handles, labels = ax.get_legend_handles_labels()
     if handles:
         ax.legend(fontsize="small", loc="upper left", framealpha=0.8)
