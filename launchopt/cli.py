@@ -1,4 +1,4 @@
-"""Command line: ``launchopt simulate | optimize | study FILE --out DIR``.
+"""Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``.
 
 Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
 optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
@@ -74,9 +74,10 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
     opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     opt.add_argument("--quiet", action="store_true", help="print nothing on success")
-    from . import cli_study
+    from . import cli_fit, cli_study
 
     cli_study.add_parser(commands)
+    cli_fit.add_parser(commands)
     return parser
 
 
@@ -92,6 +93,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from . import cli_study
 
             return cli_study.run(args)  # handles its own errors and exit codes
+        if args.command == "fit":
+            from . import cli_fit
+
+            return cli_fit.run(args)  # handles its own errors and exit codes
         return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
     except ScenarioError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)

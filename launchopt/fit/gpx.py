@@ -1,0 +1,152 @@
+"""GPX (GPS Exchange Format 1.0 / 1.1) track logs.
+
+Every ``<trkpt lat=".." lon="..">`` of every track and segment, in file order,
+with its ``<ele>`` (altitude above mean sea level [m]) and ``<time>`` (ISO
+8601). Other elements (waypoints, routes, extensions) are ignored. The file
+is parsed with expat directly so that every error names its line; document
+type declarations (and with them entity expansion) are refused.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+from xml.parsers import expat
+
+import numpy as np
+
+from .logs import AltitudeKind, FlightLog, LogError, LogFormat, parse_number, read_text
+
+__all__ = ["read_gpx_log", "parse_utc_time"]
+
+
+def parse_utc_time(text: str, file: str | Path, line: int, name: str) -> dt.datetime:
+    """An ISO 8601 time as an aware UTC datetime; a time without zone is taken as UTC."""
+    try:
+        value = dt.datetime.fromisoformat(text.strip())
+    except ValueError:
+        raise LogError(f"expected an ISO 8601 time such as 2024-05-01T07:12:03Z, got {text.strip()!r}", file, line, name) from None
+    if value.tzinfo is None:
+        value = value.replace(tzinfo=dt.timezone.utc)
+    return value.astimezone(dt.timezone.utc)
+
+
+def _local(name: str) -> str:
+    """Element name without its namespace (expat reports 'uri name' with namespace_separator ' ')."""
+    return name.rsplit(" ", 1)[-1]
+
+
+class _Collector:
+    """expat handlers collecting the track points."""
+
+    def __init__(self, path: Path, parser):
+        self.path, self.parser = path, parser
+        self.points: list[dict] = []
+        self.current: dict | None = None
+        self.text_of: str | None = None
+        self.text: list[str] = []
+
+    def start(self, name, attributes):
+        tag, line = _local(name), self.parser.CurrentLineNumber
+        if tag == "trkpt":
+            values = {"line": line}
+            for key in ("lat", "lon"):
+                attribute = next((v for k, v in attributes.items() if _local(k) == key), None)
+                if attribute is None:
+                    raise LogError(f"missing attribute {key!r} of <trkpt>", self.path, line, key)
+                low, high = (-90.0, 90.0) if key == "lat" else (-180.0, 180.0)
+                values[key] = parse_number(attribute, self.path, line, key, low, high, "deg")
+            self.current = values
+        elif self.current is not None and tag in ("ele", "time"):
+            self.text_of, self.text = tag, []
+            self.current[f"{tag}_line"] = line
+
+    def characters(self, data):
+        if self.text_of is not None:
+            self.text.append(data)
+
+    def end(self, name):
+        tag = _local(name)
+        if self.current is None:
+            return
+        if tag == self.text_of:
+            line = self.current[f"{tag}_line"]
+            text = "".join(self.text).strip()
+            if tag == "ele":
+                self.current["ele"] = parse_number(text, self.path, line, "ele", -1000.0, 20000.0, "m")
+            else:
+                self.current["time"] = parse_utc_time(text, self.path, line, "time")
+            self.text_of = None
+        elif tag == "trkpt":
+            for key in ("time", "ele"):
+                if key not in self.current:
+                    raise LogError(f"track point without <{key}>", self.path, self.current["line"], key)
+            self.points.append(self.current)
+            self.current = None
+
+    def refuse_doctype(self, *args):
+        raise LogError("document type declarations are not allowed in GPX logs", self.path, self.parser.CurrentLineNumber)
+
+
+def read_gpx_log(path: str | Path) -> FlightLog:
+    """Read the track points of a GPX file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    FlightLog
+        Latitude/longitude fixes with ``altitude_kind`` ``elevation`` and
+        times in seconds since the first fix. Fixes that repeat the time of
+        the previous one are skipped (noted in ``notes``).
+
+    Raises
+    ------
+    LogError
+        Malformed XML, a track point without lat/lon/ele/time, an invalid
+        number or time, or time going backwards; with the line and field.
+    """
+    path = Path(path)
+    text = read_text(path)
+    parser = expat.ParserCreate(namespace_separator=" ")
+    parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    collector = _Collector(path, parser)
+    parser.StartElementHandler = collector.start
+    parser.EndElementHandler = collector.end
+    parser.CharacterDataHandler = collector.characters
+    parser.StartDoctypeDeclHandler = collector.refuse_doctype
+    try:
+        parser.Parse(text, True)
+    except expat.ExpatError as exc:
+        raise LogError(f"malformed XML: {expat.ErrorString(exc.code)} (column {exc.offset + 1})", path, exc.lineno) from None
+    points, notes, skipped = [], [], 0
+    for point in collector.points:
+        if points and point["time"] <= points[-1]["time"]:
+            if point["time"] == points[-1]["time"]:
+                skipped += 1
+                continue
+            raise LogError(
+                f"expected a time after {points[-1]['time'].isoformat()} (line {points[-1]['time_line']}), got {point['time'].isoformat()}",
+                path, point["time_line"], "time",
+            )
+        points.append(point)
+    if skipped:
+        notes.append(f"skipped {skipped} track point(s) repeating the time of the previous one")
+    if len(points) < 2:
+        raise LogError(f"expected at least 2 track points (<trkpt> with <ele> and <time>), got {len(points)}", path)
+    start = points[0]["time"]
+    return FlightLog(
+        source=str(path),
+        format=LogFormat.GPX,
+        time=np.array([(p["time"] - start).total_seconds() for p in points]),
+        altitude=np.array([p["ele"] for p in points]),
+        altitude_kind=AltitudeKind.ELEVATION,
+        line_numbers=np.array([p["line"] for p in points]),
+        latitude=np.array([p["lat"] for p in points]),
+        longitude=np.array([p["lon"] for p in points]),
+        start_time=start.isoformat().replace("+00:00", "Z"),
+        notes=tuple(notes),
+    )

@@ -1,0 +1,220 @@
+"""From a flight log to measurements in the model's frame: time since release, downwind distance, height.
+
+This is the edge where a recorder's conventions end: lat/lon become a
+downwind distance along the mean track (:mod:`launchopt.fit.geo`), altitudes
+become heights above the launch point, the log is cut to the window from
+release to the end time, and the burner column becomes a step function of
+time. Everything after is SI in the model's frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from ..atmosphere import isa_temperature
+from .geo import local_east_north, mean_track
+from .logs import AltitudeKind, FlightLog, LogError
+
+__all__ = ["Channel", "Measurements", "measurements_from_log", "CHANNEL_UNITS"]
+
+
+class Channel(str, Enum):
+    """A measured quantity and the model state it observes."""
+
+    DISTANCE = "distance"  #: downwind distance, state x (+ distance_offset)
+    HEIGHT = "height"  #: height above the launch point, state z (+ altitude_offset)
+    ENVELOPE_TEMPERATURE = "envelope_temperature"  #: state Tg
+
+
+#: SI unit of each channel.
+CHANNEL_UNITS = {Channel.DISTANCE: "m", Channel.HEIGHT: "m", Channel.ENVELOPE_TEMPERATURE: "K"}
+#: Model state each channel observes.
+CHANNEL_STATES = {Channel.DISTANCE: "x", Channel.HEIGHT: "z", Channel.ENVELOPE_TEMPERATURE: "Tg"}
+
+
+def _readonly(value):
+    if value is None:
+        return None
+    array = np.array(value, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """Measured samples in the model's frame, SI; NaN marks a missing value.
+
+    ``burner_times``/``burner_values`` are the burner fraction as a step
+    function (value from each time to the next; None: use the scenario's
+    schedule).
+    """
+
+    time: np.ndarray  #: Time since release, increasing, >= 0. [s]
+    distance: np.ndarray  #: Downwind distance from the release point. [m]
+    height: np.ndarray  #: Height above the launch point. [m]
+    envelope_temperature: np.ndarray | None = None  #: [K]
+    burner_times: np.ndarray | None = None  #: [s]
+    burner_values: np.ndarray | None = None  #: [-]
+    distance_offset_unknown: bool = False  #: The distance zero is a GPS fix, not known exactly.
+    height_offset_unknown: bool = False  #: The height zero is a fix of the log, or the altitudes are GPS (biased).
+    source: str | None = None
+    line_numbers: np.ndarray | None = None
+    track_bearing: float | None = None  #: Mean direction of travel, from true north. [deg]
+    cross_track_rms: float | None = None  #: [m]
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self):
+        for name in ("time", "distance", "height", "envelope_temperature", "burner_times", "burner_values", "line_numbers"):
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
+        n = self.time.size
+        if n < 2 or np.any(np.diff(self.time) <= 0.0) or self.time[0] < 0.0:
+            raise ValueError("Measurements need at least 2 samples at increasing times >= 0")
+        for name in ("distance", "height", "envelope_temperature"):
+            value = getattr(self, name)
+            if value is not None and value.shape != (n,):
+                raise ValueError(f"Measurements.{name}: expected {n} samples, got shape {value.shape}")
+
+    def values(self, channel: Channel) -> np.ndarray | None:
+        """Samples of a channel (None when the log does not have it)."""
+        return {Channel.DISTANCE: self.distance, Channel.HEIGHT: self.height, Channel.ENVELOPE_TEMPERATURE: self.envelope_temperature}[channel]
+
+    @property
+    def channels(self) -> tuple[Channel, ...]:
+        """Channels with at least one finite sample."""
+        return tuple(c for c in Channel if self.values(c) is not None and np.any(np.isfinite(self.values(c))))
+
+    def burner_fraction(self, t0: float, t1: float) -> float | None:
+        """Mean logged burner fraction over [t0, t1], or None without a burner log. [-]"""
+        if self.burner_times is None or t1 <= t0:
+            return None
+        edges = np.append(self.burner_times, np.inf)
+        overlap = np.clip(np.minimum(edges[1:], t1) - np.maximum(edges[:-1], t0), 0.0, None)
+        total = float(overlap @ self.burner_values)
+        return total / (t1 - t0)
+
+
+_MAX_START_HEIGHT = 30.0  # [m] a log "above the launch point" that starts higher is in another datum
+
+
+def _heights(log: FlightLog, keep: np.ndarray, launch_elevation: float | None, ambient_temperature: float | None, notes: list) -> np.ndarray:
+    altitude = log.altitude[keep]
+    if log.altitude_kind is AltitudeKind.PRESSURE:
+        if launch_elevation is not None:
+            raise LogError(
+                "a launch elevation cannot be used with a pressure altitude (1013.25 hPa datum); heights are taken from the first fix", log.source
+            )
+        reference = altitude[0]
+        if ambient_temperature is None:
+            notes.append("heights: pressure-altitude differences, not corrected for temperature")
+            return altitude - reference
+        scale = ambient_temperature / isa_temperature(reference)
+        notes.append(f"heights: pressure-altitude differences x {scale:.4f} (site temperature over ISA at {reference:.0f} m)")
+        return (altitude - reference) * scale
+    if launch_elevation is not None:
+        return altitude - launch_elevation
+    if log.altitude_kind is AltitudeKind.ABOVE_LAUNCH:
+        if abs(altitude[0]) > _MAX_START_HEIGHT:
+            line = int(log.line_numbers[keep][0])
+            raise LogError(
+                f"the log starts {altitude[0]:.1f} m above the launch point; if altitude_m is above sea level, give the launch elevation",
+                log.source, line, "altitude_m",
+            )
+        return altitude
+    notes.append(f"heights: above the first fix ({altitude[0]:.1f} m above sea level); give the launch elevation to fix the zero")
+    return altitude - altitude[0]
+
+
+def measurements_from_log(
+    log: FlightLog,
+    release_time: float | None = None,
+    end_time: float | None = None,
+    launch_elevation: float | None = None,
+    ambient_temperature: float | None = None,
+) -> Measurements:
+    """Turn a flight log into measurements in the model's frame.
+
+    Parameters
+    ----------
+    log : FlightLog
+        From :func:`launchopt.fit.read_log`.
+    release_time : float, optional
+        Log time of the release (t = 0 of the model); fixes before it are
+        dropped. Default: the first fix. [s]
+    end_time : float, optional
+        Log time after which fixes are dropped (e.g. a touchdown). [s]
+    launch_elevation : float, optional
+        Altitude of the launch point in the log's altitude datum: the CSV
+        altitude column, GPX ``<ele>`` or IGC GNSS altitude then counts from
+        it. Without it, a CSV altitude is already above the launch point and
+        other logs count from their first kept fix. [m]
+    ambient_temperature : float, optional
+        Site temperature, to turn IGC pressure-altitude differences into
+        heights (hypsometric ratio T / T_ISA). [K]
+
+    Returns
+    -------
+    Measurements
+        Distance from the log's distance column, or along the mean track of
+        lat/lon fixes from the first kept fix. Offsets are marked unknown for
+        GPS positions and altitudes and for zeros taken from the log, so that
+        the fit estimates them.
+
+    Raises
+    ------
+    LogError
+        Fewer than two fixes in the window, an elevation with a pressure
+        altitude, or a CSV altitude "above the launch point" that starts more
+        than 30 m above it (an altitude above sea level without the elevation).
+    """
+    notes = list(log.notes)
+    start = log.time[0] if release_time is None else float(release_time)
+    stop = np.inf if end_time is None else float(end_time)
+    keep = (log.time >= start - 1e-9) & (log.time <= stop + 1e-9)
+    if np.count_nonzero(keep) < 2:
+        raise LogError(f"expected at least 2 fixes between the release at {start:g} s and the end at {stop:g} s (log time), got {np.count_nonzero(keep)}", log.source)
+    dropped_before = int(np.count_nonzero(log.time < start - 1e-9))
+    if dropped_before:
+        notes.append(f"dropped {dropped_before} fix(es) before the release at log time {start:g} s")
+    time = log.time[keep] - start
+    time[np.abs(time) < 1e-9] = 0.0
+    bearing = cross = None
+    if log.distance is not None:
+        distance = log.distance[keep]
+    else:
+        lat, lon = log.latitude[keep], log.longitude[keep]
+        east, north = local_east_north(lat, lon, lat[0], lon[0])
+        track = mean_track(east, north)
+        distance, bearing, cross = track.along, track.bearing, track.cross_track_rms
+        notes.append(f"track: mean direction {bearing:.1f} deg from north (wind from {(bearing + 180.0) % 360.0:.0f} deg), cross-track RMS {cross:.2f} m")
+        if abs(distance[-1]) < 3.0 * max(cross, 1e-3):
+            notes.append("the track has no clear direction (the balloon hardly moved horizontally): the distance is mostly GPS noise")
+    height = _heights(log, keep, launch_elevation, ambient_temperature, notes)
+    # GPS positions and altitudes carry a slowly drifting error: over a launch, an unknown offset.
+    # So does a zero taken from the log's own first fix. A CSV distance/altitude log states its zeros.
+    gps = log.has_lat_lon
+    height_unknown = gps or log.altitude_kind is not AltitudeKind.ABOVE_LAUNCH
+    burner_times = burner_values = None
+    if log.burner_fraction is not None:
+        burner_times, burner_values = time, log.burner_fraction[keep]
+        if time[0] > 0.0:  # released between two fixes: the burner of the fix before the release
+            first = int(np.nonzero(keep)[0][0])
+            before = log.burner_fraction[first - 1] if first > 0 else burner_values[0]
+            burner_times, burner_values = np.concatenate([[0.0], time]), np.concatenate([[before], burner_values])
+    return Measurements(
+        time=time,
+        distance=distance,
+        height=height,
+        envelope_temperature=None if log.envelope_temperature is None else log.envelope_temperature[keep],
+        burner_times=burner_times,
+        burner_values=burner_values,
+        distance_offset_unknown=gps,
+        height_offset_unknown=height_unknown,
+        source=log.source,
+        line_numbers=log.line_numbers[keep],
+        track_bearing=bearing,
+        cross_track_rms=cross,
+        notes=tuple(notes),
+    )
