@@ -15,7 +15,7 @@ from typing import Sequence
 
 from . import __version__
 from .constants import FOOT, KNOT, ZERO_CELSIUS
-from .errors import LaunchoptError, ScenarioError, SolverError
+from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
 from .params import Method
 
 EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
@@ -124,9 +124,10 @@ def _simulate(args: argparse.Namespace) -> int:
     from .simulate import simulate
 
     scenario = load_scenario(args.file)
-    if args.step is not None and not (0.0 < args.step <= scenario.simulation.duration):
-        raise ScenarioError(f"expected a step in (0, {scenario.simulation.duration:g}] s, got {args.step:g}", None, "--step")
-    trajectory = simulate(scenario, method=args.method, step=args.step)
+    try:
+        trajectory = simulate(scenario, method=args.method, step=args.step)
+    except ParameterError as exc:
+        raise ScenarioError(exc.message, None, f"--{exc.field}") from None
     summary = trajectory.summary()
     with output_directory(args.out, force=args.force) as staging:
         write_summary(summary, staging / "summary.json")
@@ -189,8 +190,11 @@ def format_optimization(s: dict) -> str:
         lines.append(f"  {obstacle['name']} at {obstacle['distance_m']:.0f} m: needs {obstacle['required_m']:.1f} m, flies {reached}")
     for burn in s.get("burn_plan") or []:
         lines.append(f"  pilot plan: {burn['burners']} burner(s) from {burn['start_s']:g} s to {burn['end_s']:g} s")
-    if s.get("burn_plan_fuel_kg") is not None and s.get("burn_plan"):
-        lines.append(f"  pilot plan propane {s['burn_plan_fuel_kg']:.2f} kg")
+    if s.get("burn_plan"):
+        plan_check = s.get("burn_plan_verification") or {}
+        verdict = "clears every constraint" if plan_check.get("clears") else "FAILS a constraint (see the message)"
+        fuel = s.get("burn_plan_fuel_kg")
+        lines.append(f"  pilot plan {verdict}" + (f"; propane {fuel:.2f} kg" if fuel is not None else ""))
     verification = s.get("verification")
     if verification is not None:
         lines.append(f"  re-simulation: {'clears everything' if verification['clears'] else 'VIOLATES a constraint'}, worst violation {verification['max_violation_m']:.3g} m")

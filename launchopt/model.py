@@ -265,7 +265,9 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
     slip, vz, tg = s["u"], s["vz"], s["Tg"]
     abs_slip = ca.sqrt(slip * slip + eps * eps) if eps > 0.0 else ca.fabs(slip)
 
-    volume = par["envelope_volume"] * (1.0 - par["volume_loss_per_slip"] * abs_slip)
+    # Distortion never takes more than half the volume (the scenario check bounds it at the
+    # wind at release; this floor holds for winds that grow with height too).
+    volume = par["envelope_volume"] * ca.fmax(0.5, 1.0 - par["volume_loss_per_slip"] * abs_slip)
     lift_coefficient = par["lift_coefficient"] + par["lift_per_slip"] * abs_slip
     drag_lateral_coefficient = par["drag_coefficient_lateral"] + par["lateral_drag_per_slip"] * abs_slip
     drag_vertical_coefficient = par["drag_coefficient_vertical"] + par["vertical_drag_per_slip"] * abs_slip

@@ -175,6 +175,7 @@ def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:
                 values[key] = to_si(value, "m")
             except ValueError as exc:
                 raise ScenarioError(str(exc), source, f"{path}.{key}") from None
+        values.setdefault("width", 0.0)  # a line (powerline, hedge) unless a width is given
         try:
             obstacles.append(Obstacle(**values))
         except ParameterError as exc:

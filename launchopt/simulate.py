@@ -13,6 +13,7 @@ above ground. The simulation stops there.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -230,9 +231,9 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     """
     settings = scenario.simulation
     method = settings.method if method is None else Method.parse(method)
-    step = settings.step if step is None else float(step)
-    if not (math.isfinite(step) and 0.0 < step <= settings.duration):
-        raise ValueError(f"step: expected a number in (0, {settings.duration:g}] s, got {step!r}")
+    if step is not None:  # validated like a scenario's step: [1e-4, 10] s, <= duration, <= 1e6 steps
+        settings = dataclasses.replace(settings, step=float(step))
+    step = settings.step
     continues = scenario.ground.after_contact is AfterContact.CONTINUE
     burner_heats = scenario.thermal.model is ThermalModel.OPEN_ENVELOPE and any(b.burners for b in scenario.burners.schedule)
     model = build_model(model_options(scenario))

@@ -85,3 +85,11 @@ def test_help_explains_commands_and_exit_codes(capsys):
         main(["simulate", "--help"])
     text = capsys.readouterr().out
     assert "--method" in text and "summary.json" in text
+
+
+@pytest.mark.parametrize("step", ["1e-6", "0", "-1", "100"])
+def test_out_of_range_step_is_bad_input(case_u_path, tmp_path, capsys, step):
+    # The scenario's own limits apply to --step: [1e-4, 10] s and no longer than the horizon.
+    assert main(["simulate", str(case_u_path), "--out", str(tmp_path / "o"), f"--step={step}"]) == 2
+    err = capsys.readouterr().err
+    assert "--step" in err and len(err.strip().splitlines()) == 1

@@ -78,3 +78,10 @@ def test_bad_obstacles_and_settings(tmp_path, old, new, key_path, words):
     with pytest.raises(ScenarioError) as info:
         launchopt.load_scenario(path)
     assert info.value.key_path == key_path and words in str(info.value), str(info.value)
+
+
+def test_an_obstacle_without_width_is_a_line(tmp_path):
+    path = tmp_path / "line.yaml"
+    path.write_text(POWERLINE.read_text().replace("distance: 150 m, width: 0 m, height: 15 m", "distance: 150 m, height: 15 m"))
+    (line,) = launchopt.load_scenario(path).obstacles
+    assert line.width == 0.0 and line.is_line

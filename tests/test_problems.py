@@ -24,3 +24,17 @@ def test_example_runs(path):
     summary = trajectory.summary()
     assert summary["scenario"] == scenario.name
     assert all(math.isfinite(v) for v in trajectory.states.ravel())
+
+
+OPTIMIZED = [p for p in PROBLEMS if "\noptimize:" in p.read_text()]  # files with an optimize: block
+
+
+@pytest.mark.parametrize("path", OPTIMIZED, ids=[p.stem for p in OPTIMIZED])
+def test_example_optimisation_runs(path):
+    # Coarse grid: this checks the example still poses a solvable, verified problem.
+    import dataclasses
+
+    scenario = launchopt.load_scenario(path)
+    coarse = dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, intervals=20))
+    result = launchopt.optimize(coarse)
+    assert result.success, result.message

@@ -57,3 +57,14 @@ def test_obstacle_struck_event(case_u):
         summary = simulate_task(scenario, {})["summary"]
         assert summary["obstacle_struck"] is struck
         assert EVENTS["obstacle_struck"].test(summary) is struck
+
+
+def test_an_obstacle_beyond_reach_is_an_unanswered_trial(case_u):
+    # 60 s at 11 kn covers ~246 m (tests/test_simulate.py): an obstacle at 1 km is never reached.
+    from launchopt.obstacles import Obstacle
+    from launchopt.studies.tasks import EVENTS, simulate_task
+
+    scenario = dataclasses.replace(case_u, obstacles=(Obstacle("far wall", 1000.0, 0.0, 50.0),))
+    summary = simulate_task(scenario, {})["summary"]
+    assert summary["obstacle_struck"] is None and summary["obstacles_not_reached"] == "far wall"
+    assert EVENTS["obstacle_struck"].test(summary) is None

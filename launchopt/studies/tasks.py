@@ -190,13 +190,18 @@ def simulate_task(scenario, options: Mapping[str, Any]) -> dict:
     trajectory = simulate(scenario, method=options.get("method"), step=options.get("step"))
     summary = trajectory.summary()
     if scenario.obstacles:
-        struck = []
+        struck, unreached = [], []
         for obstacle in scenario.obstacles:
             least = achieved_clearance(obstacle, trajectory.x, trajectory.z)
-            if least is not None and least < obstacle.height:
+            if least is None:
+                unreached.append(obstacle.name)
+            elif least < obstacle.height:
                 struck.append(obstacle.name)
-        summary["obstacle_struck"] = bool(struck)
+        # Struck: yes if any obstacle was passed below its top; unknown (None, an unanswered
+        # trial) if none was struck but some lie beyond the flight's reach within the horizon.
+        summary["obstacle_struck"] = True if struck else (None if unreached else False)
         summary["obstacles_struck"] = ", ".join(struck)
+        summary["obstacles_not_reached"] = ", ".join(unreached)
     return {"success": True, "status": summary["status"], "message": summary["message"], "summary": summary}
 
 
