@@ -128,6 +128,12 @@ def format_report(report, seconds: float) -> str:
             f"  P({e.event.replace('_', ' ')}) = {e.probability:.3f} ({e.happened}/{e.trials}), "
             f"{100 * e.confidence:g} % interval [{e.interval[0]:.3f}, {e.interval[1]:.3f}] (Wilson)"
         )
+        if e.unanswered:
+            low, high = e.bounds_with_unanswered
+            lines.append(
+                f"  {e.unanswered} point(s) could not answer (failed, or the event undetermined) and are left out; "
+                f"counting them either way gives [{low:.3f}, {high:.3f}]"
+            )
     for output, reason in report.record.get("figures_skipped", {}).items():
         lines.append(f"  no figure of {output!r}: {reason}")
     written = ["results.csv", "study.json", *(p.name for p in report.figures)]

@@ -73,7 +73,16 @@ class EventEstimate:
             "confidence": self.confidence,
             "interval": None if self.interval is None else list(self.interval),
             "interval_method": self.method,
+            "bounds_with_unanswered": list(self.bounds_with_unanswered),
         }
+
+    @property
+    def bounds_with_unanswered(self) -> tuple[float, float]:
+        """P(event) over all points if every unanswered point went one way or the other. [-]"""
+        total = self.trials + self.unanswered
+        if total == 0:
+            return (0.0, 1.0)
+        return (self.happened / total, (self.happened + self.unanswered) / total)
 
 
 def estimate_event(answers: Iterable[bool | None], event: str, confidence: float = 0.95) -> EventEstimate:
