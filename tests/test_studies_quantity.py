@@ -42,3 +42,12 @@ def test_estimate_leaves_failed_points_out():
 def test_bad_counts_are_refused(args):
     with pytest.raises(ValueError):
         wilson_interval(*args)
+
+
+def test_unanswered_points_bound_the_probability():
+    # 1 yes, 1 no, 2 unanswered: over all 4 points P is between 1/4 (both no) and 3/4 (both yes).
+    from launchopt.studies import estimate_event
+
+    estimate = estimate_event([True, False, None, None], "ground_contact")
+    assert (estimate.happened, estimate.trials, estimate.unanswered) == (1, 2, 2)
+    assert estimate.bounds_with_unanswered == (0.25, 0.75)
