@@ -127,7 +127,7 @@ class ConstraintCheck:
         if self.kind is CheckKind.GROUND and self.achieved is None:
             return "ground: the balloon never descends after release"
         if self.achieved is None:
-            return f"{self.name} {self.where}: not reached within the horizon"
+            return f"{self.name} {self.where}: not reached within the horizon (lengthen optimize.horizon to check it)"
         if self.kind is CheckKind.GROUND:
             if self.achieved < 0.0:
                 return f"ground: the flight goes {-self.achieved:.2g} m below the ground"
@@ -279,7 +279,9 @@ def check_flight(
     def bounded_check(name, kind, required, achieved, where, allowed=tolerance):
         if not finite:
             return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)
-        violation = 0.0 if achieved is None else max(0.0, required - achieved)
+        if achieved is None:  # an obstacle the flight does not reach within the horizon: not shown to be cleared
+            return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)
+        violation = max(0.0, required - achieved)
         return ConstraintCheck(name, kind, required, achieved, violation, violation <= allowed, where)
 
     checks = [_ground_check(z, vz, tolerance, finite)]
