@@ -31,6 +31,7 @@ __all__ = [
     "FIGURE_NAMES",
     "PLAN_FIGURE_NAMES",
     "plot_burn_plan",
+    "save_figure",
 ]
 
 FIGURE_NAMES = ("fig2_speeds.png", "fig3_trajectory.png", "fig4_forces.png")
@@ -139,16 +140,19 @@ def _merge_legends(left: Axes, right: Axes) -> None:
     left.legend(handles + more_handles, labels + more_labels, loc="best", fontsize="small")
 
 
-def _save_atomic(figure: Figure, path: Path) -> None:
+def save_figure(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
+    """Save ``figure`` as PNG at ``path`` atomically (temporary file + rename)."""
+    path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=".png", dir=path.parent)
     os.close(fd)
     try:
-        figure.savefig(tmp, dpi=120)
+        figure.savefig(tmp, dpi=dpi)
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    return path
 
 
 def write_figures(trajectory: Trajectory, directory: str | Path, comparisons: Sequence[Trajectory] = (), no_drag: bool = False) -> list[Path]:
@@ -164,7 +168,7 @@ def write_figures(trajectory: Trajectory, directory: str | Path, comparisons: Se
         figure = Figure(figsize=(9.0, 5.5), layout="constrained")
         paint(figure.add_subplot())
         path = directory / name
-        _save_atomic(figure, path)
+        save_figure(figure, path)
         paths.append(path)
     return paths
 
@@ -246,7 +250,7 @@ def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=
     if burns or plan is not None:
         figure = Figure(figsize=(9.0, 5.5), layout="constrained")
         plot_burn_plan(trajectory, plan, burns, figure.add_subplot())
-        _save_atomic(figure, directory / BURN_PLAN_FIGURE)
+        save_figure(figure, directory / BURN_PLAN_FIGURE)
         paths.append(directory / BURN_PLAN_FIGURE)
     for name, paint in zip(
         PLAN_FIGURE_NAMES,
@@ -254,6 +258,6 @@ def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=
     ):
         figure = Figure(figsize=(9.0, 5.5), layout="constrained")
         paint(figure.add_subplot())
-        _save_atomic(figure, directory / name)
+        save_figure(figure, directory / name)
         paths.append(directory / name)
     return paths

@@ -12,8 +12,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +21,7 @@ from matplotlib.figure import Figure
 from ..output import atomic_write_text, json_ready, write_summary
 from .measurements import CHANNEL_UNITS, Channel
 from .parameters import ESTIMABLE
+from ..plots import save_figure
 
 __all__ = ["fit_summary", "write_fit_report", "plot_fit_trajectory", "plot_fit_residuals", "plot_fit_correlation", "FIT_FILES"]
 
@@ -180,19 +179,6 @@ def plot_fit_correlation(result) -> Figure:
     return figure
 
 
-def _save_png(figure: Figure, path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        figure.savefig(tmp, dpi=110)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
 def _samples_csv(result) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -215,8 +201,8 @@ def write_fit_report(result, directory: str | Path, plots: bool = True) -> list[
     directory = Path(directory)
     paths = [write_summary(fit_summary(result), directory / "fit.json"), atomic_write_text(directory / "fit_samples.csv", _samples_csv(result))]
     if plots:
-        paths.append(_save_png(plot_fit_trajectory(result), directory / "fit_trajectory.png"))
-        paths.append(_save_png(plot_fit_residuals(result), directory / "fit_residuals.png"))
+        paths.append(save_figure(plot_fit_trajectory(result), directory / "fit_trajectory.png", dpi=110))
+        paths.append(save_figure(plot_fit_residuals(result), directory / "fit_residuals.png"))
         if len(result.names) > 1:
-            paths.append(_save_png(plot_fit_correlation(result), directory / "fit_correlation.png"))
+            paths.append(save_figure(plot_fit_correlation(result), directory / "fit_correlation.png"))
     return paths

@@ -15,9 +15,7 @@ cross. Each ``plot_*`` draws on a given Axes and returns it; no pyplot state.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -29,6 +27,7 @@ from .keys import StudyKey, display_scale
 from .quantity import estimate_event
 from .results import numeric_column, parse_cell
 from .spec import Study, StudyKind
+from ..plots import save_figure
 
 __all__ = ["write_study_figures", "plot_sweep", "plot_contour", "plot_histogram", "plot_inputs", "field_label"]
 
@@ -184,19 +183,6 @@ def plot_inputs(study: Study, rows: Sequence[Mapping[str, str]], output: str, fi
     return figure
 
 
-def _save(figure: Figure, path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        figure.savefig(tmp, dpi=120)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
@@ -214,18 +200,18 @@ def write_study_figures(study: Study, rows: Mapping[int, Mapping[str, str]], dir
         if study.kind is StudyKind.MONTE_CARLO:
             figure = Figure(figsize=(8.0, 5.0), layout="constrained")
             plot_histogram(study, ordered, output, figure.add_subplot())
-            paths.append(_save(figure, directory / f"histogram_{_slug(output)}.png"))
+            paths.append(save_figure(figure, directory / f"histogram_{_slug(output)}.png"))
             if output == outputs[0]:
-                paths.append(_save(plot_inputs(study, ordered, output), directory / f"inputs_{_slug(output)}.png"))
+                paths.append(save_figure(plot_inputs(study, ordered, output), directory / f"inputs_{_slug(output)}.png"))
             continue
         if len(ordered) != len(study):
             continue  # an incomplete grid has no shape
         if len(study.keys) >= 2 and study.shape[0] >= 2 and study.shape[1] >= 2 and len(study.keys) == 2:
             figure = Figure(figsize=(8.0, 6.0), layout="constrained")
             plot_contour(study, ordered, output, figure.add_subplot())
-            paths.append(_save(figure, directory / f"contour_{_slug(output)}.png"))
+            paths.append(save_figure(figure, directory / f"contour_{_slug(output)}.png"))
         if len(study.keys) <= 2:
             figure = Figure(figsize=(8.0, 5.0), layout="constrained")
             plot_sweep(study, ordered, output, figure.add_subplot())
-            paths.append(_save(figure, directory / f"sweep_{_slug(output)}.png"))
+            paths.append(save_figure(figure, directory / f"sweep_{_slug(output)}.png"))
     return paths
