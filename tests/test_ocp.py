@@ -28,7 +28,7 @@ import pytest
 import launchopt
 from launchopt import analysis
 from launchopt.obstacles import ClearanceRequirement, Obstacle
-from launchopt.ocp import CheckKind, OptimizationStatus, min_launch_temperature, status_from_ipopt
+from launchopt.ocp import DEFAULT_IPOPT_OPTIONS, CheckKind, OptimizationStatus, min_launch_temperature, status_from_ipopt
 from launchopt.ocp.launch import launch_nlp
 from launchopt.params import AfterContact
 from launchopt.trajectory import SimulationStatus
@@ -156,6 +156,18 @@ def test_grid_refinement(case_u, powerline):
     assert radau.success and radau.objective == pytest.approx(powerline.objective, abs=1e-4)
 
 
+def test_fine_grid_solves(case_u):
+    # Regression: from ~156 intervals MUMPS's automatic (MC64) scaling of the KKT matrix underflowed
+    # (smallest pivot ~1e-300), and 200 intervals stopped with Restoration_Failed after one iteration
+    # and minutes of factorisation; see launchopt.ocp.nlp.IPOPT_LINEAR_SOLVER. Measured 15
+    # iterations, and 7e-10 K from 50 intervals; the tolerance is test_grid_refinement's.
+    coarse = min_launch_temperature(case_u, POWERLINE, intervals=50)
+    fine = min_launch_temperature(case_u, POWERLINE, intervals=200)
+    assert fine.success and fine.solver_status == "Solve_Succeeded", fine.message
+    assert fine.iterations < 50
+    assert fine.objective == pytest.approx(coarse.objective, abs=1e-4)
+
+
 def test_long_horizon_approaches_eq_11(case_u):
     site, balloon = case_u.site, case_u.balloon
     static_limit = analysis.min_safe_envelope_temperature(site.pressure, site.temperature, balloon.envelope_volume, balloon.inert_mass, site.gas_constant)
@@ -209,6 +221,8 @@ def test_bad_inputs_raise(case_u):
         ("Solved_To_Acceptable_Level", OptimizationStatus.ACCEPTABLE),
         ("Infeasible_Problem_Detected", OptimizationStatus.INFEASIBLE),
         ("Maximum_Iterations_Exceeded", OptimizationStatus.ITERATION_LIMIT),
+        ("Maximum_WallTime_Exceeded", OptimizationStatus.ITERATION_LIMIT),
+        ("Maximum_CpuTime_Exceeded", OptimizationStatus.ITERATION_LIMIT),
         ("Restoration_Failed", OptimizationStatus.RESTORATION_FAILED),
         ("Invalid_Number_Detected", OptimizationStatus.INVALID_NUMBER),
         ("Error_In_Step_Computation", OptimizationStatus.SOLVER_ERROR),
@@ -225,3 +239,14 @@ def test_iteration_limit_is_not_success(case_u):
     assert result.solver_status == "Maximum_Iterations_Exceeded"
     assert result.status is OptimizationStatus.ITERATION_LIMIT
     assert "120.00 degC clears every constraint" in result.message
+
+
+def test_time_limit_is_not_success(case_u):
+    # Every solve has a wall-clock limit by default, so one point cannot stall a sweep; a limit that
+    # is reached is an ITERATION_LIMIT result, not an exception, and the raw status is kept.
+    assert 0.0 < DEFAULT_IPOPT_OPTIONS["ipopt.max_wall_time"] < math.inf
+    result = min_launch_temperature(case_u, POWERLINE, intervals=40, ipopt_options={"ipopt.max_wall_time": 1e-9})
+    assert not result.success
+    assert result.solver_status == "Maximum_WallTime_Exceeded"
+    assert result.status is OptimizationStatus.ITERATION_LIMIT
+    assert "Maximum_WallTime_Exceeded" in result.message and math.isnan(result.objective)

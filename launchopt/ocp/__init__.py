@@ -30,7 +30,8 @@ Example::
 
 from .collocation import CollocationMethod, CollocationScheme, collocation_defects, collocation_scheme, interval_times
 from .fuel import DEFAULT_FUEL_WEIGHT, min_fuel
-from .nlp import IPOPT_QUIET, BuiltNlp, NlpBuilder, NlpSolution
+from .launch import DEFAULT_IPOPT_OPTIONS
+from .nlp import IPOPT_LINEAR_SOLVER, IPOPT_QUIET, BuiltNlp, NlpBuilder, NlpSolution
 from .plan import DEFAULT_MIN_BURN, PilotPlan, pilot_burns
 from .result import CollocationTrajectory, OptimizationResult, OptimizationStatus, Task, status_from_ipopt
 from .schedule import BurnerSchedule, hottest_schedule, simulate_schedule, verify_schedule
@@ -51,6 +52,7 @@ __all__ = [
     "BurnerSchedule",
     "CLIMB_RATE_TOLERANCE",
     "DEFAULT_FUEL_WEIGHT",
+    "DEFAULT_IPOPT_OPTIONS",
     "DEFAULT_MIN_BURN",
     "PilotPlan",
     "check_flight",
@@ -66,6 +68,7 @@ __all__ = [
     "ConstraintCheck",
     "DEFAULT_SMOOTH_ABS",
     "HEIGHT_TOLERANCE",
+    "IPOPT_LINEAR_SOLVER",
     "IPOPT_QUIET",
     "NlpBuilder",
     "NlpSolution",

@@ -34,7 +34,7 @@ from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario, ThermalModel
 from .collocation import CollocationMethod, CollocationScheme, collocation_scheme
-from .launch import LaunchNlp, LaunchObjective, PhasePlan, launch_nlp, launch_values, plan_phases
+from .launch import DEFAULT_IPOPT_OPTIONS, LaunchNlp, LaunchObjective, PhasePlan, launch_nlp, launch_values, plan_phases
 from .nlp import NlpSolution
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION, PilotPlan, pilot_burns, verify_plan
 from .result import OptimizationResult, OptimizationStatus, Task, status_from_ipopt
@@ -50,7 +50,6 @@ __all__ = ["min_fuel", "solve_with_burners", "BurnerSolve", "DEFAULT_FUEL_WEIGHT
 #: would save more than 100 kg: the release temperature is the minimum, and the burns the least
 #: propane that achieves it. [K/kg]
 DEFAULT_FUEL_WEIGHT = 0.01
-_DEFAULT_IPOPT = {"ipopt.tol": 1e-9, "ipopt.max_iter": 300}
 
 
 def _number(name: str, value, low: float, high: float, unit: str) -> float:
@@ -275,7 +274,7 @@ def min_fuel(
     grounded = _no_liftoff(scenario, clearance, limit, reaction_delay)
     if grounded is not None:
         return grounded
-    solver_options = tuple(sorted({**_DEFAULT_IPOPT, **dict(ipopt_options or {})}.items()))
+    solver_options = tuple(sorted({**DEFAULT_IPOPT_OPTIONS, **dict(ipopt_options or {})}.items()))
     solved = solve_with_burners(
         scenario, clearance, objective=LaunchObjective.FINAL_FUEL, max_temperature=limit, reaction_delay=reaction_delay,
         intervals=intervals, scheme=collocation_scheme(method, degree), smooth_abs=smooth_abs, solver_options=solver_options,

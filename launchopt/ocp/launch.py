@@ -30,6 +30,7 @@ from .nlp import BuiltNlp, NlpBuilder
 from .phases import MIN_PHASE_DURATION, Boundary, Edge, PhasePlan, plan_phases
 
 __all__ = [
+    "DEFAULT_IPOPT_OPTIONS",
     "Edge",
     "Boundary",
     "PhasePlan",
@@ -40,6 +41,15 @@ __all__ = [
     "state_scaling",
     "launch_values",
 ]
+
+#: Ipopt options of the launch tasks, each overridden by an ``ipopt_options`` entry. ``max_wall_time``
+#: [s] bounds one solve so that a sweep of thousands cannot stall on a point: Ipopt then returns
+#: Maximum_WallTime_Exceeded, an ITERATION_LIMIT result with the raw status in ``solver_status``. It
+#: is checked between iterations, not inside a factorisation (see
+#: :data:`launchopt.ocp.nlp.IPOPT_LINEAR_SOLVER` for the one kind that took minutes). Measured on
+#: case U with a powerline at 2,000 intervals (the most a scenario allows): 5 s for
+#: min_launch_temperature, 7 s for min_fuel, so 60 s leaves a loaded machine ample room.
+DEFAULT_IPOPT_OPTIONS: dict[str, Any] = {"ipopt.tol": 1e-9, "ipopt.max_iter": 300, "ipopt.max_wall_time": 60.0}
 
 # Smallest scale of each state: below this, a state's range along the guess is no guide. [SI]
 _SCALE_FLOOR = {"x": 1.0, "u": 0.1, "z": 1.0, "vz": 0.1, "Tg": 1.0, "fuel_mass": 0.1}

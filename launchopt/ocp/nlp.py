@@ -11,6 +11,10 @@ enters that way, so :meth:`BuiltNlp.solve` never rebuilds.
 
 Symbols are ``casadi.SX``: the problems here are small and SX gives the
 fastest derivatives.
+
+Every solver is built with :data:`IPOPT_LINEAR_SOLVER` (MUMPS scaled by its
+iterative row and column equilibration, not by the MC64 matching) unless the
+caller's options say otherwise; see there for why.
 """
 
 from __future__ import annotations
@@ -23,10 +27,23 @@ from typing import Any, Mapping
 import casadi as ca
 import numpy as np
 
-__all__ = ["IPOPT_QUIET", "NlpBuilder", "BuiltNlp", "NlpSolution"]
+__all__ = ["IPOPT_LINEAR_SOLVER", "IPOPT_QUIET", "NlpBuilder", "BuiltNlp", "NlpSolution"]
 
 #: Ipopt options that silence the console (banner, iterations, timing).
 IPOPT_QUIET: dict[str, Any] = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
+
+#: How MUMPS scales the KKT systems: no MC64 matching (ICNTL(6) = 0) and the iterative row and
+#: column equilibration (ICNTL(8) = 7). Ipopt's default lets MUMPS choose (ICNTL(6) = 7, ICNTL(8) =
+#: 77), and it chooses the matching's own scaling, which on our collocation KKT matrices (a zero
+#: diagonal for every unbounded state) comes out graded geometrically along the time grid, about
+#: a factor 100 an interval: case U with a powerline has a smallest pivot of
+#: 1e-39, 1e-89, 1e-190 and 1e-300 at 25, 50, 100 and 158 intervals. Past ~156 intervals it
+#: underflows: MUMPS then calls a regular matrix (SuperLU solves it to a 1e-8 residual) singular
+#: for every inertia correction, or delays its pivots until the fronts are dense and one
+#: factorisation takes minutes; Ipopt stops with Restoration_Failed after one iteration. With
+#: these two settings the smallest pivot stays ~1e-7 at any grid. Options given to
+#: :meth:`NlpBuilder.build` override them; another ``linear_solver`` ignores them.
+IPOPT_LINEAR_SOLVER: dict[str, Any] = {"ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 7}
 
 
 def _flat(values, rows: int, cols: int, what: str) -> np.ndarray:
@@ -126,9 +143,13 @@ class NlpBuilder:
         self._ubg.append(_flat(upper, rows, cols, f"constraint {name} upper bound"))
 
     def build(self, objective, options: Mapping[str, Any] | None = None) -> "BuiltNlp":
-        """Build the Ipopt solver (the expensive step; do it once per structure)."""
+        """Build the Ipopt solver (the expensive step; do it once per structure).
+
+        ``options`` are CasADi ``nlpsol`` options (Ipopt's prefixed ``ipopt.``);
+        they override :data:`IPOPT_QUIET` and :data:`IPOPT_LINEAR_SOLVER`.
+        """
         nlp = {"x": ca.vertcat(*self._w), "p": ca.vertcat(*self._p), "f": objective, "g": ca.vertcat(*self._g)}
-        solver = ca.nlpsol(self.name, "ipopt", nlp, {**IPOPT_QUIET, **dict(options or {})})
+        solver = ca.nlpsol(self.name, "ipopt", nlp, {**IPOPT_QUIET, **IPOPT_LINEAR_SOLVER, **dict(options or {})})
         return BuiltNlp(
             solver=solver,
             variables=dict(self.variables),

@@ -37,7 +37,7 @@ class OptimizationStatus(str, Enum):
     SUCCESS = "success"  #: Ipopt converged and the re-simulation clears everything
     ACCEPTABLE = "acceptable"  #: Ipopt stopped at its "acceptable" tolerances; re-simulation clears everything
     INFEASIBLE = "infeasible"  #: no decision meets the constraints (Ipopt's verdict or the diagnosis)
-    ITERATION_LIMIT = "iteration_limit"  #: Ipopt ran out of iterations or time
+    ITERATION_LIMIT = "iteration_limit"  #: Ipopt ran out of iterations or time (max_iter, max_wall_time, max_cpu_time)
     RESTORATION_FAILED = "restoration_failed"  #: Ipopt's feasibility restoration failed
     INVALID_NUMBER = "invalid_number"  #: NaN or inf in the functions or the solution
     SOLVER_ERROR = "solver_error"  #: any other failure of Ipopt

@@ -25,7 +25,7 @@ from ..params import Scenario
 from .collocation import CollocationMethod, collocation_scheme
 from .flight import free_flight
 from .fuel import DEFAULT_FUEL_WEIGHT, BurnerSolve, burner_inputs, diagnose_burning, make_pilot_plan, solve_with_burners
-from .launch import LaunchObjective, launch_nlp, launch_values, plan_phases
+from .launch import DEFAULT_IPOPT_OPTIONS, LaunchObjective, launch_nlp, launch_values, plan_phases
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
 from .result import OptimizationResult, OptimizationStatus, Task, status_from_ipopt
 from .schedule import verify_schedule
@@ -37,7 +37,6 @@ __all__ = ["DEFAULT_SMOOTH_ABS", "min_launch_temperature"]
 #: Smoothing of |v| v in the NLP, v sqrt(v^2 + eps^2): its error is below eps^2 / 2 = 5e-7 (m/s)^2,
 #: a vertical acceleration of ~5e-9 m/s^2 for case U, about 1e-5 m of height over 60 s. [m/s]
 DEFAULT_SMOOTH_ABS = 1e-3
-_DEFAULT_IPOPT = {"ipopt.tol": 1e-9, "ipopt.max_iter": 300}
 
 
 def _diagnose(diagnosis: Verification, max_temperature: float, horizon: float) -> str:
@@ -210,7 +209,9 @@ def min_launch_temperature(
     tolerance : float
         Height tolerance of the verification. [m]
     ipopt_options : mapping, optional
-        Extra Ipopt options (``{"ipopt.max_iter": 50}``); they are part of the
+        Extra Ipopt options (``{"ipopt.max_iter": 50}``), each overriding
+        :data:`~launchopt.ocp.launch.DEFAULT_IPOPT_OPTIONS` (tolerance 1e-9,
+        300 iterations, 60 s of wall-clock time); they are part of the
         cached solver's key.
     burners_allowed : bool
         Whether q(t) is a decision (the YAML's ``optimize.burners_allowed``,
@@ -249,7 +250,7 @@ def min_launch_temperature(
         max_envelope_temperature = scenario.thermal.never_exceed_temperature
     check_inputs(scenario, clearance, max_envelope_temperature, intervals)
     max_envelope_temperature = float(max_envelope_temperature)
-    solver_options = tuple(sorted({**_DEFAULT_IPOPT, **dict(ipopt_options or {})}.items()))
+    solver_options = tuple(sorted({**DEFAULT_IPOPT_OPTIONS, **dict(ipopt_options or {})}.items()))
     if not isinstance(burners_allowed, bool):
         raise ParameterError("burners_allowed", f"expected True or False, got {burners_allowed!r}")
     if burners_allowed:
