@@ -29,6 +29,7 @@ from ..model import build_model, model_options
 from ..params import Scenario
 from .measurements import CHANNEL_STATES, Channel, Measurements
 from .parameters import FreeParameter, nominal_value, resolve_free
+from ..ocp.nlp import IPOPT_LINEAR_SOLVER
 
 __all__ = ["ShootingSettings", "FitProblem", "RawSolution", "node_grid", "IPOPT_QUIET"]
 
@@ -184,7 +185,10 @@ class FitProblem:
         lifted = ca.MX.sym("e", residual.numel())
         nlp = {"x": ca.vertcat(w, ca.vec(nodes), lifted), "p": ca.vertcat(*[ca.vec(v) for v in params]),
                "f": 0.5 * ca.sumsqr(lifted), "g": ca.vertcat(ca.vec(gaps), lifted - residual)}
-        opts = {**IPOPT_QUIET, "ipopt.tol": self.settings.tolerance, "ipopt.max_iter": self.settings.max_iterations}
+        # MUMPS's iterative scaling (as the OCPs use, launchopt.ocp.nlp.IPOPT_LINEAR_SOLVER): its
+        # default MC64 scaling underflows on long shooting/collocation grids.
+        opts = {**IPOPT_QUIET, **IPOPT_LINEAR_SOLVER, "ipopt.tol": self.settings.tolerance, "ipopt.max_iter": self.settings.max_iterations,
+                "ipopt.max_wall_time": 120.0}
         self._solver = ca.nlpsol("fit", "ipopt", nlp, opts)
         self._n_residuals = residual.numel()
         # Single shooting from the same pieces: prediction and the Jacobian for the statistics.
