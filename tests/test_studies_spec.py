@@ -91,6 +91,9 @@ def test_bad_study_blocks(base):
 
 @pytest.mark.parametrize("task", ["min_launch_temperature", "min_fuel"])
 def test_optimisation_tasks_are_registered(base, task):
+    base = copy.deepcopy(base)
+    if task == "min_fuel":  # min_fuel needs burners that heat the envelope
+        base.update(thermal={"model": "open_envelope"}, burners={"count": 2})
     study = _study(base, {"task": task, "grid": {"wind.speed": [1.0]}})
     assert study.task.name == task and study.task.available
 
@@ -147,3 +150,10 @@ def test_bad_monte_carlo_blocks(base, change, key_path, text):
 def test_example_study_files_load(name):
     study = load_study(ROOT / "problems" / name)
     assert len(study) in (119, 400) and study.task.name == "simulate"
+
+
+def test_min_fuel_study_without_burners_is_refused_at_load(base):
+    # Every point would fail the same way: one clear error naming the key, not N failed rows.
+    with pytest.raises(ScenarioError) as info:
+        _study(base, {"task": "min_fuel", "grid": {"wind.speed": [1.0, 2.0]}})
+    assert info.value.key_path == "thermal.model" and "open_envelope" in str(info.value)

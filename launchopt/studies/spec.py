@@ -190,6 +190,7 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
     block = _check_keys(data["study"], _STUDY_KEYS, "study", source)
     scenario = scenario_from_dict(base, source=source, default_name=default_name)  # the base must be valid on its own
     spec = task_spec(block.get("task", "simulate"), source)
+    _check_task_needs(spec.name, scenario, source)
     options = parse_options(spec, block.get("options"), source)
     outputs = _outputs(block.get("outputs", list(_DEFAULT_OUTPUTS)), source)
     common = dict(name=scenario.name, task=spec, options=options, base=base, outputs=outputs, source=source)
@@ -199,6 +200,17 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
         keys, points, shape, units = _grid(block["grid"], source)
         return Study(kind=StudyKind.GRID, keys=keys, points=points, shape=shape, display_units=units, **common)
     return _monte_carlo(block["monte_carlo"], spec, source, common)
+
+
+def _check_task_needs(task: str, scenario, source: str | None) -> None:
+    """Refuse at load what every point would fail on (one clear error, not N failed rows)."""
+    from ..params import ThermalModel
+
+    if task == "min_fuel":
+        if scenario.thermal.model is not ThermalModel.OPEN_ENVELOPE:
+            raise ScenarioError("task 'min_fuel' needs thermal.model: open_envelope (burners must heat the envelope)", source, "thermal.model")
+        if scenario.burners.count < 1:
+            raise ScenarioError("task 'min_fuel' needs at least one burner (burners.count)", source, "burners.count")
 
 
 def _outputs(raw: Any, source: str | None) -> tuple[str, ...]:
