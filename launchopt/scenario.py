@@ -65,33 +65,51 @@ def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
     raw = raw or {}
     schema = SCHEMA[name]
     check_keys(raw, schema, f"{name}.", source)
-    values: dict[str, Any] = {}
-    for key, value in raw.items():
-        spec = schema[key]
-        path = f"{name}.{key}"
-        if spec.unit is None:  # structured value, handled by the caller
-            values[key] = value
-            continue
-        if spec.integer:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ScenarioError(f"expected a whole number, got {value!r}", source, path)
-            values[key] = value
-            continue
-        if spec.boolean:
-            if not isinstance(value, bool):
-                raise ScenarioError(f"expected true or false, got {value!r}", source, path)
-            values[key] = value
-            continue
-        if spec.choices:
-            if not isinstance(value, str) or value.lower() not in spec.choices:
-                raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {value!r}", source, path)
-            values[key] = value.lower()
-            continue
+    return {key: _convert(schema[key], value, source, f"{name}.{key}") for key, value in raw.items()}
+
+
+def _convert(spec, value: Any, source: str | None, path: str) -> Any:
+    """One value checked against its Key: text, whole number, boolean, choice or quantity (to SI)."""
+    if spec.unit is None:  # structured value, handled by the caller
+        return value
+    if spec.text:
+        if not isinstance(value, str) or not value.strip():
+            raise ScenarioError(f"expected a non-empty text, got {value!r}", source, path)
+        return value
+    if spec.integer:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"expected a whole number, got {value!r}", source, path)
+        return value
+    if spec.boolean:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"expected true or false, got {value!r}", source, path)
+        return value
+    if spec.choices:
+        if not isinstance(value, str) or value.lower() not in spec.choices:
+            raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {value!r}", source, path)
+        return value.lower()
+    try:
+        return to_si(value, spec.unit)
+    except ValueError as exc:
+        raise ScenarioError(str(exc), source, path) from None
+
+
+def _blocks(raw: Any, schema: Mapping, path: str, example: str, factory: Callable, source: str | None, defaults=None) -> tuple:
+    """A list of mappings (burns, obstacles), each checked against ``schema`` and built by ``factory``."""
+    if not isinstance(raw, list):
+        raise ScenarioError(f"expected a list such as [{example}], got {raw!r}", source, path)
+    items = []
+    for index, item in enumerate(raw):
+        where = f"{path}[{index}]"
+        if not isinstance(item, dict):
+            raise ScenarioError(f"expected a mapping such as {example}, got {item!r}", source, where)
+        check_keys(item, schema, f"{where}.", source)
+        values = {**(defaults or {}), **{key: _convert(schema[key], value, source, f"{where}.{key}") for key, value in item.items()}}
         try:
-            values[key] = to_si(value, spec.unit)
-        except ValueError as exc:
-            raise ScenarioError(str(exc), source, path) from None
-    return values
+            items.append(factory(**values))
+        except ParameterError as exc:
+            raise ScenarioError(exc.message, source, f"{where}.{exc.field}") from None
+    return tuple(items)
 
 
 def _build(factory: Callable, values: Mapping[str, Any], section: str, raw: Mapping, source: str | None, rename=None):
@@ -158,29 +176,9 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
 
 
 def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:
-    if not isinstance(raw, list):
-        raise ScenarioError(f"expected a list of obstacles such as [{{name: powerline, distance: 150 m, width: 0 m, height: 12 m}}], got {raw!r}", source, "obstacles")
-    obstacles = []
-    for index, item in enumerate(raw):
-        path = f"obstacles[{index}]"
-        if not isinstance(item, dict):
-            raise ScenarioError(f"expected an obstacle {{name, distance, width, height}}, got {item!r}", source, path)
-        check_keys(item, OBSTACLE_SCHEMA, f"{path}.", source)
-        values: dict[str, Any] = {}
-        for key, value in item.items():
-            if key == "name":
-                values[key] = value
-                continue
-            try:
-                values[key] = to_si(value, "m")
-            except ValueError as exc:
-                raise ScenarioError(str(exc), source, f"{path}.{key}") from None
-        values.setdefault("width", 0.0)  # a line (powerline, hedge) unless a width is given
-        try:
-            obstacles.append(Obstacle(**values))
-        except ParameterError as exc:
-            raise ScenarioError(exc.message, source, f"{path}.{exc.field}") from None
-    return tuple(obstacles)
+    # width defaults to 0: a line (powerline, hedge) unless a width is given
+    example = "{name: powerline, distance: 150 m, width: 0 m, height: 12 m}"
+    return _blocks(raw, OBSTACLE_SCHEMA, "obstacles", example, Obstacle, source, defaults={"width": 0.0})
 
 
 def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
@@ -195,32 +193,10 @@ def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
 
 def _burners(values: dict[str, Any], raw: Mapping, source: str | None) -> Burners:
     schedule = values.pop("schedule", None) or []
-    if not isinstance(schedule, list):
-        raise ScenarioError(f"expected a list of burns such as [{{start: 2 s, end: 6 s, burners: 1}}], got {schedule!r}", source, "burners.schedule")
-    burns = []
-    for index, item in enumerate(schedule):
-        path = f"burners.schedule[{index}]"
-        if not isinstance(item, dict):
-            raise ScenarioError(f"expected a burn {{start, end, burners}}, got {item!r}", source, path)
-        check_keys(item, BURN_SCHEMA, f"{path}.", source)
-        burn_values: dict[str, Any] = {}
-        for key, value in item.items():
-            if key == "burners":
-                if isinstance(value, bool) or not isinstance(value, int):
-                    raise ScenarioError(f"expected a whole number, got {value!r}", source, f"{path}.burners")
-                burn_values[key] = value
-                continue
-            try:
-                burn_values[key] = to_si(value, "s")
-            except ValueError as exc:
-                raise ScenarioError(str(exc), source, f"{path}.{key}") from None
-        try:
-            burns.append(Burn(**burn_values))
-        except ParameterError as exc:
-            raise ScenarioError(exc.message, source, f"{path}.{exc.field}") from None
+    burns = _blocks(schedule, BURN_SCHEMA, "burners.schedule", "{start: 2 s, end: 6 s, burners: 1}", Burn, source)
     if burns and "count" not in values:
         raise ScenarioError("missing required key 'count' (a schedule needs burners)", source, "burners.count")
-    return _build(Burners, {**values, "schedule": tuple(burns)}, "burners", raw, source)
+    return _build(Burners, {**values, "schedule": burns}, "burners", raw, source)
 
 
 def _site(values: dict[str, float], raw: Mapping, source: str | None) -> Site:

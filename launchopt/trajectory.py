@@ -40,7 +40,7 @@ def _readonly(array: np.ndarray) -> np.ndarray:
     return array
 
 
-def _quadratic_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
+def quadratic_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
     """Vertex of the parabola through samples k-1, k, k+1 (or the sample itself at an end)."""
     if k == 0 or k == len(t) - 1:
         return float(t[k]), float(y[k])
@@ -180,7 +180,7 @@ class Trajectory:
             math.degrees(math.atan2(accel_z0, accel_x0)) if at_rest else math.degrees(self.output("climb_angle")[0])
         )
         k = int(np.argmax(z))
-        t_peak, z_peak = _quadratic_peak(t, z, k)
+        t_peak, z_peak = quadratic_peak(t, z, k)
         out["max_height_m"] = z_peak
         out["time_of_max_height_s"] = t_peak
         out["distance_at_max_height_m"] = float(np.interp(t_peak, t, x))

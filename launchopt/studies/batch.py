@@ -43,6 +43,7 @@ from ..params import AfterContact, Method, Scenario, ThermalModel
 from ..scenario import SCHEMA
 from ..compiled import compiled, evaluate, jit_enabled
 from ..simulate import interpreted_grid, simulate, step_function
+from ..trajectory import quadratic_peak
 from .keys import KeyKind, resolve_key
 from .results import flatten
 
@@ -84,22 +85,6 @@ def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
         changes[section][name] = value
     parts = {section: dataclasses.replace(getattr(scenario, section), **fields) for section, fields in changes.items()}
     return dataclasses.replace(scenario, **parts)
-
-
-def _quadratic_peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    """Vertex of the parabola through the largest sample and its neighbours (as Trajectory.summary)."""
-    k = int(np.argmax(y))
-    if k == 0 or k == len(t) - 1:
-        return float(t[k]), float(y[k])
-    (t0, t1, t2), (y0, y1, y2) = t[k - 1 : k + 2], y[k - 1 : k + 2]
-    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
-    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
-    b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / denom
-    if a >= 0.0:
-        return float(t1), float(y1)
-    tv = -b / (2.0 * a)
-    c = y1 - a * t1**2 - b * t1
-    return float(tv), float(a * tv**2 + b * tv + c)
 
 
 @functools.lru_cache(maxsize=32)
@@ -187,7 +172,7 @@ def _point_columns(scenario: Scenario, t: np.ndarray, states: np.ndarray, names:
         k, time_c, state_c = contact
         t, states = np.append(t[: k + 1], time_c), np.vstack([states[: k + 1], state_c])
     z = states[:, iz]
-    t_peak, z_peak = _quadratic_peak(t, z)
+    t_peak, z_peak = quadratic_peak(t, z, int(np.argmax(z)))
     tg = states[:, itg]
     values = {
         "status": status, "success": True, "lifted_off": status != "no_liftoff", "event_ground_contact": contact is not None,
@@ -429,7 +414,7 @@ def _summary_columns(t, states, names, stops, located, rows, limits) -> dict[str
 
 
 def _quadratic_peaks(times: np.ndarray, y: np.ndarray, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_quadratic_peak` of every row (samples after ``last`` are -inf)."""
+    """:func:`launchopt.trajectory.quadratic_peak` of every row (samples after ``last`` are -inf)."""
     point = np.arange(y.shape[0])
     k = np.argmax(y, axis=1)
     inner = (k > 0) & (k < last)
