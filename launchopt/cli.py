@@ -1,4 +1,4 @@
-"""Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``.
+"""Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``, ``launchopt bench``.
 
 Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
 optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
@@ -78,6 +78,16 @@ def _parser() -> argparse.ArgumentParser:
 
     cli_study.add_parser(commands)
     cli_fit.add_parser(commands)
+    bench = commands.add_parser(
+        "bench",
+        help="benchmarks against SciPy peers (ratios measured in one run; needs scipy)",
+        description="Time launchopt against SciPy peers on the same problems in one run and print the ratios "
+        "(one launch vs solve_ivp, a 10,000-launch Monte Carlo, min_fuel vs SLSQP, a study with 2 workers vs 1). "
+        "Full sizes take several minutes; see BENCHMARKS.md.",
+    )
+    from . import benchmarks
+
+    benchmarks.add_arguments(bench)
     return parser
 
 
@@ -97,6 +107,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from . import cli_fit
 
             return cli_fit.run(args)  # handles its own errors and exit codes
+        if args.command == "bench":
+            from . import benchmarks
+
+            return benchmarks.run(args)
         return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
     except ScenarioError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)

@@ -25,14 +25,31 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["compiled", "jit_enabled", "cache_directory", "evaluate"]
+__all__ = ["compiled", "jit_enabled", "jit_setting", "compiler_available", "cache_directory", "evaluate"]
 
 _NOTICED: set[str] = set()
 
 
+def jit_setting() -> bool | None:
+    """``LAUNCHOPT_JIT``: True for 1/true/yes/on, False for 0/false/no/off, None when unset (or not understood)."""
+    value = os.environ.get("LAUNCHOPT_JIT", "").strip().lower()
+    if value in {"1", "true", "yes", "on"}:
+        return True
+    if value in {"0", "false", "no", "off"}:
+        return False
+    if value:
+        _notice(f"LAUNCHOPT_JIT={value!r} is not one of 1/true/yes/on or 0/false/no/off: ignored")
+    return None
+
+
 def jit_enabled() -> bool:
-    """True when ``LAUNCHOPT_JIT`` is set to 1/true/yes."""
-    return os.environ.get("LAUNCHOPT_JIT", "").strip().lower() in {"1", "true", "yes", "on"}
+    """True when ``LAUNCHOPT_JIT`` is set to 1/true/yes/on."""
+    return jit_setting() is True
+
+
+def compiler_available() -> bool:
+    """A C compiler was found (``$CC``, cc, gcc or clang)."""
+    return _compiler() is not None
 
 
 def cache_directory() -> Path:

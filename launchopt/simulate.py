@@ -54,7 +54,10 @@ def _fixed_step(model: Model, method: Method) -> ca.Function:
         x_next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     else:  # pragma: no cover - guarded by the callers
         raise ValueError(f"not a fixed-step method: {method}")
-    return ca.Function(f"{method.value}_step", [x, u, p, h], [x_next], ["x0", "u", "p", "h"], ["xf"])
+    # The stages repeat the parameter-only terms of the rhs (densities, areas, weights): common
+    # subexpression elimination computes them once per step (RK4: 281 -> 234 instructions for case U,
+    # the same operations on the same values, so the same result bit for bit).
+    return ca.Function(f"{method.value}_step", [x, u, p, h], [ca.cse(x_next)], ["x0", "u", "p", "h"], ["xf"])
 
 
 def _cvodes_dae(options: ModelOptions) -> dict:

@@ -83,3 +83,61 @@ def test_compiled_grid_and_batch_equal_interpreted(case_u, tmp_path, monkeypatch
     slow, quick = simulate_many(case_u, overrides, jit=False), simulate_many(case_u, overrides, jit=True)
     for name in ("max_height_m", "final_distance_m", "final_height_m", "final_vertical_speed_m_s", "ground_contact_time_s"):
         np.testing.assert_allclose(quick[name], slow[name], rtol=1e-12, atol=1e-12, equal_nan=True)
+
+
+@pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler on this machine")
+def test_threaded_compiled_batch_equals_one_interpreted_launch_at_a_time(case_u, tmp_path, monkeypatch):
+    # The fast path as users get it (compiled grid, mapped in 2 threads, batches of 3 so that a partial
+    # batch occurs) against the interpreted map and against separate simulate(rk4) calls: the same
+    # operations on the same numbers, so equal to the last bit (1e-12 allows for a compiler's rounding).
+    import launchopt
+    from launchopt.studies import simulate_many
+
+    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
+    overrides = {"wind.speed": [0.0, 3.0, 5.66, 8.0, 6.5], "balloon.lift_coefficient": [0.2, 0.25, 0.3, 0.35, 0.28]}
+    fast = simulate_many(case_u, overrides, jit=True, threads=2, batch_size=3)
+    slow = simulate_many(case_u, overrides, jit=False, threads=1)
+    for name in ("max_height_m", "time_of_max_height_s", "final_distance_m", "final_height_m", "ground_contact_time_s"):
+        np.testing.assert_allclose(fast[name], slow[name], rtol=1e-12, atol=1e-12, equal_nan=True)
+    import dataclasses
+
+    for i in range(5):
+        point = dataclasses.replace(case_u, wind=dataclasses.replace(case_u.wind, speed=overrides["wind.speed"][i]),
+                                    balloon=dataclasses.replace(case_u.balloon, lift_coefficient=overrides["balloon.lift_coefficient"][i]))
+        summary = launchopt.simulate(point, method="rk4").summary()
+        assert fast["max_height_m"][i] == pytest.approx(summary["max_height_m"], rel=1e-12, abs=1e-12)
+        assert fast["final_distance_m"][i] == pytest.approx(summary["final"]["distance_m"], rel=1e-12, abs=1e-12)
+
+
+def test_jit_default_follows_the_environment_then_the_batch_size(monkeypatch, capsys):
+    import launchopt.compiled as module
+    from launchopt.studies.batch import AUTO_JIT_POINTS, _use_jit
+
+    monkeypatch.setattr(module, "_compiler", lambda: "cc")
+    monkeypatch.delenv("LAUNCHOPT_JIT", raising=False)
+    assert _use_jit(None, AUTO_JIT_POINTS) and not _use_jit(None, AUTO_JIT_POINTS - 1)
+    assert _use_jit(True, 1) and not _use_jit(False, 10**6)  # an explicit argument wins
+    monkeypatch.setenv("LAUNCHOPT_JIT", "0")
+    assert not _use_jit(None, 10**6)
+    monkeypatch.setenv("LAUNCHOPT_JIT", "1")
+    assert _use_jit(None, 1)
+    monkeypatch.setenv("LAUNCHOPT_JIT", "sometimes")
+    assert _use_jit(None, AUTO_JIT_POINTS) and "not one of" in capsys.readouterr().err
+    monkeypatch.delenv("LAUNCHOPT_JIT")
+    monkeypatch.setattr(module, "_compiler", lambda: None)
+    assert not _use_jit(None, 10**6)  # no compiler: interpreted, whatever the size
+
+
+@pytest.mark.parametrize("argument", [{"threads": 0}, {"threads": 1.5}, {"batch_size": 0}, {"batch_size": True}])
+def test_bad_threads_or_batch_size_are_refused(case_u, argument):
+    from launchopt.studies import simulate_many
+
+    with pytest.raises(ValueError, match="expected a whole number >= 1"):
+        simulate_many(case_u, {"wind.speed": [1.0, 2.0]}, **argument)
+
+
+def test_bench_command_refuses_a_folder_without_the_problems(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "launchopt", "bench", "--quick", "--problems", str(tmp_path)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert str(tmp_path) in result.stderr and "daidzic_case_u.yaml" in result.stderr and "--problems" in result.stderr

@@ -121,3 +121,28 @@ def test_nlp_builder_reports_bad_values():
         built.solve({})
     with pytest.raises(ValueError, match="lower bound above upper bound"):
         built.solve({"target": 3.0}, bounds={"v": (1.0, 0.0)})
+
+
+def test_phase_intervals_come_in_steps_so_nearby_guesses_share_one_nlp():
+    # Each different interval split is a different built NLP; shared out in steps of n // 12 a sweep
+    # meets at most ~12 splits per plan shape instead of one per point. Counts must still sum to n,
+    # respect the minimum and follow the guess's phase durations.
+    import numpy as np
+
+    from launchopt.obstacles import ClearanceRequirement, Obstacle
+    from launchopt.ocp.phases import plan_phases
+
+    clearance = ClearanceRequirement((Obstacle("powerline", 150.0, 0.0, 15.0),), 2.0)
+    t = np.linspace(0.0, 60.0, 601)
+    splits = set()
+    for speed in np.linspace(4.0, 8.0, 41):  # the line is crossed between 18.8 s and 37.5 s
+        plan = plan_phases(clearance, t, speed * t, 60)
+        assert sum(plan.intervals) == 60 and min(plan.intervals) >= 2
+        assert all(count % 5 == 0 for count in plan.intervals)
+        crossing = 150.0 / speed
+        assert abs(plan.intervals[0] - 60 * crossing / 60.0) <= 2.5 + 1e-9  # nearest step of 5
+        splits.add(plan.intervals)
+    assert len(splits) <= 5  # one interval at a time would have given 19
+    few = plan_phases(clearance, t, 6.0 * t, 7)  # fewer than 12 intervals: shared out one by one
+    assert sum(few.intervals) == 7 and min(few.intervals) >= 2
+

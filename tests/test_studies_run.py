@@ -279,3 +279,11 @@ def test_monte_carlo_interval_covers_a_large_sample_estimate(base, tmp_path):
     record = json.loads((tmp_path / "mc" / "study.json").read_text())
     assert record["study"]["seed"] == 11 and record["estimate"]["happened"] == estimate.happened
     assert {p.name for p in report.figures} == {"histogram_max_height_m.png", "inputs_max_height_m.png"}
+
+
+def test_parallel_runs_get_smaller_chunks_so_no_worker_idles_long_at_the_end():
+    from launchopt.studies.runner import default_chunk_size
+
+    assert default_chunk_size(992, 1) == 64 and default_chunk_size(200, 1) == 50  # serial: about four chunks, at most 64
+    assert default_chunk_size(992, 2) == 31  # 16 per worker
+    assert default_chunk_size(10**6, 2) == 64 and default_chunk_size(3, 2) == 1

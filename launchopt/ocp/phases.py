@@ -113,6 +113,34 @@ class PhasePlan:
         return tuple(k for k, b in enumerate(self.boundaries) if b.fixed_time)
 
 
+#: Intervals are shared out among the phases in steps of n_intervals // INTERVAL_QUANTA (at least
+#: 1). Each different split is a different NLP structure, built once (about 0.3 s at 60
+#: intervals); shared out one by one, a sweep over the wind met a new split every ~15 points
+#: (13 builds in 196 points), in steps of 1/12 of the intervals it meets at most ~12 per plan shape.
+INTERVAL_QUANTA = 12
+
+
+def _largest_remainder(share: np.ndarray, total: int, least: int) -> np.ndarray:
+    """Whole counts, each >= least, summing to total, nearest to share (largest remainder first)."""
+    counts = np.maximum(least, np.floor(share)).astype(int)
+    while counts.sum() < total:
+        counts[int(np.argmax(share - counts))] += 1
+    while counts.sum() > total:
+        counts[int(np.argmax(np.where(counts > least, counts - share, -np.inf)))] -= 1
+    return counts
+
+
+def _share_intervals(durations: np.ndarray, n_intervals: int, min_intervals: int) -> np.ndarray:
+    """Intervals per phase in proportion to the durations, in steps of n_intervals // INTERVAL_QUANTA."""
+    step = max(1, n_intervals // INTERVAL_QUANTA)
+    units, least = n_intervals // step, -(-min_intervals // step)
+    if step == 1 or least * len(durations) > units:
+        return _largest_remainder(n_intervals * durations / durations.sum(), n_intervals, min_intervals)
+    counts = step * _largest_remainder(units * durations / durations.sum(), units, least)
+    counts[int(np.argmax(durations))] += n_intervals - counts.sum()  # the intervals left over by the steps
+    return counts
+
+
 def plan_phases(
     clearance: ClearanceRequirement, t: np.ndarray, x: np.ndarray, n_intervals: int, min_intervals: int = 2,
     fixed_times: tuple[float, ...] = (),
@@ -126,7 +154,8 @@ def plan_phases(
     t, x : numpy.ndarray
         Guess flight: times and downwind distances, x increasing. [s], [m]
     n_intervals : int
-        Total collocation intervals, shared out in proportion to the guess's phase durations.
+        Total collocation intervals, shared out in proportion to the guess's phase durations
+        (in steps of ``n_intervals // INTERVAL_QUANTA``, so that nearby guesses share one built NLP).
     min_intervals : int
         Fewest intervals in any phase.
     fixed_times : tuple of float
@@ -151,12 +180,7 @@ def plan_phases(
     n_phases = len(durations)
     if n_intervals < min_intervals * n_phases:
         raise ParameterError("intervals", f"expected at least {min_intervals * n_phases} for {n_phases} phases, got {n_intervals}")
-    share = n_intervals * durations / durations.sum()
-    counts = np.maximum(min_intervals, np.floor(share)).astype(int)
-    while counts.sum() < n_intervals:  # largest remainder first
-        counts[int(np.argmax(share - counts))] += 1
-    while counts.sum() > n_intervals:
-        counts[int(np.argmax(np.where(counts > min_intervals, counts - share, -np.inf)))] -= 1
+    counts = _share_intervals(durations, n_intervals, min_intervals)
     span, inside = [None] * n_phases, None
     for k, boundary in enumerate(boundaries):  # a fixed time inside a wide obstacle keeps the span
         if boundary.edge is Edge.NEAR:

@@ -15,15 +15,17 @@ touchdown with ``after_contact: continue`` the fixed step crosses the stiff
 penalty ground model and differs by up to 0.2 m/s in the touchdown speed and
 decimetres in the bounce.
 
-Speed (case U, 60 s at 0.1 s, 1,000 points, shared 2-CPU machine, one process):
-about 1.2 ms per point interpreted, of which about 1 ms is the CasADi virtual
-machine running the RK4 steps; 0.2 ms with ``jit=True`` (the mapped grid
-compiled to C; bit for bit the interpreted result). Results come back through
-``Function.buffer`` into numpy (no DM conversion) and the summaries are numpy
-over all points; what is left in Python per point is the validation of its
-parameter dataclasses and its parameter vector (about 0.1 ms). A thread map
-(``map(N, "thread", 2)``) was no faster than the serial map here; the
-parallelism is the study's processes.
+Speed (case U, 60 s at 0.1 s, 10,000 points, 2-CPU virtual machine; see
+BENCHMARKS.md): interpreted, about 0.7-1 ms a point, nearly all of it the
+CasADi virtual machine running the RK4 steps. From :data:`AUTO_JIT_POINTS`
+points on (or with ``jit=True``) the one-launch grid is compiled to C
+(bit for bit the interpreted result) and mapped in one thread per CPU:
+about 60-110 us a point of arithmetic, plus about 45 us of Python and numpy
+per point (the validation of its parameter dataclasses and parameter vector,
+the contact search and the summaries, all but the validation vectorised).
+The samples come back through ``Function.buffer`` straight into numpy, each
+state's samples of a point one contiguous row, and are summarised batch by
+batch while they are in cache.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from collections import defaultdict
 from typing import Any, Mapping
 
@@ -41,7 +44,7 @@ from ..errors import ParameterError, ScenarioError, SolverError
 from ..model import build_model, model_options
 from ..params import AfterContact, Method, Scenario, ThermalModel
 from ..scenario import SCHEMA
-from ..compiled import compiled, evaluate, jit_enabled
+from ..compiled import compiled, compiler_available, evaluate, jit_setting
 from ..simulate import interpreted_grid, simulate, step_function
 from ..trajectory import quadratic_peak
 from .keys import KeyKind, resolve_key
@@ -87,46 +90,84 @@ def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
     return dataclasses.replace(scenario, **parts)
 
 
-@functools.lru_cache(maxsize=32)
-def _mapped_grid(options, method: Method, n_steps: int, batch: int, jit: bool) -> ca.Function:
-    """``(X0, U, P, h) -> X`` for ``batch`` points (columns of X0 and P) sharing U and h.
+#: Without ``jit`` and ``LAUNCHOPT_JIT``, simulate_many compiles its grid from this many points
+#: on (when a C compiler is present): compiling costs about 1 s once per machine and grid (the
+#: library is cached on disk), the interpreted RK4 about 1 ms per point of case U.
+AUTO_JIT_POINTS = 1000
 
-    Its inputs have exactly the shapes of the call, so :func:`evaluate` fills
-    numpy arrays without DM conversions. With ``jit`` the map over the points
-    is compiled to C as a whole (a loop over points and steps; about 1 s once
-    per grid and batch size, cached on disk).
+
+def _use_jit(jit: bool | None, count: int) -> bool:
+    if jit is not None:
+        return bool(jit)
+    setting = jit_setting()
+    if setting is not None:
+        return setting
+    return count >= AUTO_JIT_POINTS and compiler_available()
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_grid(options, method: Method, n_steps: int, jit: bool) -> ca.Function:
+    """``(x0, U, p, h) -> S``: one launch's samples, S = [x0, X]^T ((n_steps + 1) x n_states).
+
+    Transposed, a map over the points lays each point's samples out state by
+    state, so numpy reads every state's samples as one contiguous row with no
+    copy. Compiled to C with ``jit`` (once per model, method and number of
+    steps; cached on disk).
     """
     grid = interpreted_grid(options, method, n_steps)
-    mapped = compiled(grid.map(batch), enable=True) if jit else grid.map(batch)
-    model = build_model(options)
-    x0, p = ca.MX.sym("X0", model.n_states, batch), ca.MX.sym("P", model.n_parameters, batch)
-    controls, h = ca.MX.sym("U", model.n_controls, n_steps), ca.MX.sym("h")
-    return ca.Function(f"batch_{mapped.name()}", [x0, controls, p, h], [mapped(x0, controls, p, h)], ["X0", "U", "P", "h"], ["X"])
+    x0, controls, p, h = (ca.MX.sym(grid.name_in(i), *grid.size_in(i)) for i in range(grid.n_in()))
+    samples = ca.horzcat(x0, grid(x0, controls, p, h)).T
+    function = ca.Function(f"samples_{grid.name()}", [x0, controls, p, h], [samples], ["x0", "U", "p", "h"], ["S"])
+    return compiled(function, enable=True) if jit else function
 
 
-def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float, batch_size: int, jit: bool) -> np.ndarray:
-    """States at every sample, (points, n_steps + 1, n_states), through the mapped grid Function."""
+@functools.lru_cache(maxsize=32)
+def _mapped_grid(options, method: Method, n_steps: int, batch: int, jit: bool, threads: int) -> ca.Function:
+    """:func:`_sample_grid` mapped over ``batch`` points, in ``threads`` threads.
+
+    Every input is the map's own (U and h repeated per point), so
+    :func:`evaluate` fills numpy arrays without DM conversions or an MX
+    wrapper's copies (measured: a wrapper's broadcast and copies cost a third
+    of the compiled arithmetic).
+    """
+    grid = _sample_grid(options, method, n_steps, jit)
+    return grid.map(batch, "thread", threads) if threads > 1 else grid.map(batch)
+
+
+def _integrate(options, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float, jit: bool,
+               threads: int) -> np.ndarray:
+    """States at every sample, (points, n_states, n_steps + 1), through the mapped grid.
+
+    Each state's samples of a point are one contiguous row (what the
+    summaries read), straight from the Function's output buffer.
+    """
     count, n_states = x0.shape
     n_steps = controls.shape[1]
-    out = np.empty((count, n_steps + 1, n_states))
-    out[:, 0] = x0
-    for start in range(0, count, batch_size):
-        stop = min(start + batch_size, count)
-        width = min(batch_size, count)
-        pad = np.r_[np.arange(start, stop), np.full(width - (stop - start), stop - 1)]
-        mapped = _mapped_grid(options, method, n_steps, width, jit)
-        (states,) = evaluate(mapped, x0[pad].T, controls, p[pad].T, h)  # n_states x (n_steps * width), point-major
-        out[start:stop, 1:] = states.reshape(n_states, width, n_steps).transpose(1, 2, 0)[: stop - start]
-    return out
+    mapped = _mapped_grid(options, method, n_steps, count, jit, min(threads, count))
+    (samples,) = evaluate(mapped, x0.T, np.tile(controls, (1, count)), p.T, np.full((1, count), h))  # (n_steps + 1) x (n_states * count)
+    return samples.T.reshape(count, n_states, n_steps + 1)
+
+
+@functools.lru_cache(maxsize=16)
+def _stepper(options, method: Method, jit: bool) -> ca.Function:
+    """The variable-length step of the contact search (compiled with ``jit``: the same arithmetic)."""
+    step = step_function(options, method)
+    return compiled(step, enable=True) if jit else step
+
+
+@functools.lru_cache(maxsize=32)
+def _mapped_step(step: ca.Function, count: int) -> ca.Function:
+    return step.map(count)
 
 
 def _locate_contacts(step: ca.Function, before: np.ndarray, control: np.ndarray, p: np.ndarray, h: float, z: int):
     """Illinois root of z = 0 in (0, h] from ``before`` (points x states), vectorised over the points."""
     count = before.shape[0]
-    mapped = step.map(count)
+    mapped = _mapped_step(step, count)
+    x_before, u_before, p_before = before.T, control[None, :], p.T
 
     def heights(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        states = mapped(before.T, control[None, :], p.T, tau[None, :]).full().T
+        states = evaluate(mapped, x_before, u_before, p_before, tau[None, :])[0].T
         return states[:, z].copy(), states
 
     a, fa = np.zeros(count), before[:, z].copy()
@@ -207,7 +248,7 @@ def _store(columns: dict, i: int, values: Mapping[str, Any]) -> None:
 
 
 def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Method | str | None = None, *, batch_size: int = 256,
-                  jit: bool | None = None) -> dict[str, np.ndarray]:
+                  jit: bool | None = None, threads: int | None = None) -> dict[str, np.ndarray]:
     """Simulate one launch for many parameter values at once.
 
     Parameters
@@ -223,11 +264,18 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
         Fixed-step methods run vectorised (``Function.map``); ``cvodes`` runs
         :func:`launchopt.simulate` point by point (the reference). Default rk4.
     batch_size : int
-        Points per mapped call (bounds the memory: batch x steps x states floats).
+        Points per mapped call, integrated and summarised together (bounds
+        the memory: batch x steps x states floats).
     jit : bool, optional
-        Compile the mapped grid to C (:mod:`launchopt.compiled`; same
-        arithmetic, equal to the interpreted batch to 1e-12 relative); default
-        ``LAUNCHOPT_JIT``. Without a C compiler: the interpreted map, with a notice.
+        Compile the grid to C (:mod:`launchopt.compiled`; the same
+        arithmetic, equal to the interpreted batch to 1e-12 relative, measured
+        bit for bit). Default: ``LAUNCHOPT_JIT`` when set (1 or 0), else
+        compile from :data:`AUTO_JIT_POINTS` points on if a C compiler is
+        present. Without a compiler: the interpreted map, with a notice.
+    threads : int, optional
+        Threads of the compiled mapped call (``Function.map(..., "thread",
+        n)``); default the number of CPUs. Use 1 inside worker processes.
+        The interpreted map runs in one thread (more were measured no faster).
 
     Returns
     -------
@@ -263,7 +311,15 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
             except SolverError as exc:
                 _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
         return columns
-    _simulate_vectorised(scenario, scenarios, method, batch_size, jit_enabled() if jit is None else bool(jit), columns)
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size: expected a whole number >= 1, got {batch_size!r}")
+    if threads is None:
+        threads = os.cpu_count() or 1
+    elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads: expected a whole number >= 1, got {threads!r}")
+    compile_grid = _use_jit(jit, len(scenarios))
+    # The interpreted map gains little from threads (measured 1.08x with 2), the compiled one ~1.3-1.9x.
+    _simulate_vectorised(scenario, scenarios, method, batch_size, compile_grid, threads if compile_grid else 1, columns)
     return columns
 
 
@@ -274,7 +330,8 @@ def _from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
     return values
 
 
-def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], method: Method, batch_size: int, jit: bool, columns: dict) -> None:
+def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], method: Method, batch_size: int, jit: bool, threads: int,
+                         columns: dict) -> None:
     settings = base.simulation
     n_steps = max(1, math.ceil(settings.duration / settings.step - 1e-9))
     h = settings.duration / n_steps
@@ -288,7 +345,8 @@ def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], meth
         return
     p = np.array([free.parameters(scenarios[i]) for i in indices])
     x0 = _initial_states(free, [scenarios[i] for i in indices], p)
-    accel = np.asarray(free.rhs.map(indices.size)(x0.T, base.burners.fraction(0.0, settings.step), p.T))[free.state_index("vz")]
+    release_control = np.full((free.n_controls, indices.size), base.burners.fraction(0.0, settings.step))
+    accel = evaluate(_mapped_rhs(free, indices.size), x0.T, release_control, p.T)[0][free.state_index("vz")]
     on_ground = np.array([scenarios[i].launch.height <= 0.0 and scenarios[i].launch.vertical_speed <= 0.0 for i in indices])
     held = on_ground & (accel <= 0.0)
     ground = continues | (held & burner_heats)
@@ -300,9 +358,11 @@ def _simulate_vectorised(base: Scenario, scenarios: Mapping[int, Scenario], meth
         _release_outputs(model, columns, indices[group | still], x0[group | still], controls[:, 0], p[group | still])
         for j in np.nonzero(still)[0]:
             _store(columns, indices[j], _point_columns(scenarios[indices[j]], t[:1], x0[j : j + 1], model.state_names, "no_liftoff", 0, None))
-        if group.any():
-            states = _integrate(options, method, x0[group], controls, p[group], h, batch_size, jit)
-            _finish_group(scenarios, indices[group], states, held[group], t, controls, p[group], h, step_function(options, method), model, columns)
+        rows = np.nonzero(group)[0]
+        for start in range(0, rows.size, batch_size):  # a batch's samples stay in cache while it is summarised
+            part = rows[start : start + batch_size]
+            states = _integrate(options, method, x0[part], controls, p[part], h, jit, threads)
+            _finish_group(scenarios, indices[part], states, held[part], t, controls, p[part], h, _stepper(options, method, jit), model, columns)
 
 
 def _initial_states(model, scenarios: list, p: np.ndarray) -> np.ndarray:
@@ -316,6 +376,11 @@ def _initial_states(model, scenarios: list, p: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=32)
+def _mapped_rhs(model, count: int) -> ca.Function:
+    return model.rhs.map(count)
+
+
+@functools.lru_cache(maxsize=32)
 def _mapped_outputs(model, count: int) -> ca.Function:
     return model.outputs.map(count)
 
@@ -323,7 +388,7 @@ def _mapped_outputs(model, count: int) -> ca.Function:
 def _release_outputs(model, columns: dict, indices: np.ndarray, x0: np.ndarray, control: np.ndarray, p: np.ndarray) -> None:
     if indices.size == 0:
         return
-    y = np.asarray(model.outputs.map(indices.size)(x0.T, control, p.T))
+    (y,) = evaluate(_mapped_outputs(model, indices.size), x0.T, np.tile(control[:, None], (1, indices.size)), p.T)
     out = {name: y[model.output_names.index(name)] for name in ("wind_speed", "static_lift", "inert_weight", "aero_lift", "excess_lift")}
     columns["wind_speed_m_s"][indices] = out["wind_speed"]
     columns["static_lift_N"][indices] = out["static_lift"]
@@ -334,10 +399,15 @@ def _release_outputs(model, columns: dict, indices: np.ndarray, x0: np.ndarray, 
 
 
 def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, model, columns) -> None:
-    """Contacts (vectorised Illinois) and summary columns of the integrated points."""
+    """Contacts (vectorised Illinois) and summary columns of the integrated points.
+
+    ``states`` is (points, n_states, samples), as :func:`_integrate` returns
+    it; it is modified (a point that stops at a contact gets the
+    contact as its next sample).
+    """
     iz = model.state_index("z")
-    finite = np.all(np.isfinite(states), axis=(1, 2))
-    z = states[:, :, iz]
+    finite = np.isfinite(states).all(axis=(1, 2))
+    z = states[:, iz]
     crossing = (z[:, 1:] <= 0.0) & (z[:, :-1] > 0.0)
     crossing[:, 0] |= ~held & (z[:, 0] <= 0.0) & (z[:, 1] < 0.0)
     stuck = held & ~np.any(z > 0.0, axis=1)  # burning on the ground, never lifted within the horizon
@@ -347,7 +417,7 @@ def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, 
     if touches.any():
         rows = np.nonzero(touches)[0]
         k = first[rows]
-        tau, state_c = _locate_contacts(stepper, states[rows, k], controls[0, k], p[rows], h, iz)
+        tau, state_c = _locate_contacts(stepper, states[rows, :, k], controls[0, k], p[rows], h, iz)
         state_c[:, iz] = 0.0
         located = {int(r): (int(k[j]), float(t[k[j]] + tau[j]), state_c[j]) for j, r in enumerate(rows)}
     stops = touches & (scenarios[int(indices[0])].ground.after_contact is AfterContact.STOP)
@@ -358,7 +428,7 @@ def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, 
     if ok.size == 0:
         return
     limits = np.array([scenarios[int(i)].thermal.never_exceed_temperature for i in indices[ok]])
-    values = _summary_columns(t, states[ok], model.state_names, stops[ok], located, ok, limits)
+    values = _summary_columns(t, states[ok] if ok.size < finite.size else states, model.state_names, stops[ok], located, ok, limits)
     rows = indices[ok]
     status = np.where(stuck[ok], "no_liftoff", np.where(stops[ok], "ground_contact", "completed"))
     columns["status"][rows] = status
@@ -373,39 +443,47 @@ def _finish_group(scenarios, indices, states, held, t, controls, p, h, stepper, 
 def _summary_columns(t, states, names, stops, located, rows, limits) -> dict[str, np.ndarray]:
     """Summary fields of many points from their samples, vectorised (as :func:`_point_columns`).
 
-    A point that stops at ground contact ends with the contact sample after
+    ``states`` is (points, n_states, samples) and is modified: a
+    point that stops at ground contact ends with the contact sample after
     sample k; its later samples are masked out.
     """
     ix, iu, iz, ivz, itg, ifuel = (names.index(n) for n in ("x", "u", "z", "vz", "Tg", "fuel_mass"))
-    count, samples, _ = states.shape
-    times, states = np.tile(t, (count, 1)), states.copy()
+    count, n_states, samples = states.shape
     last = np.full(count, samples - 1)
     contact = np.zeros(count, bool)
-    contact_time, contact_state = np.full(count, np.nan), np.full((count, states.shape[2]), np.nan)
+    contact_time, contact_state = np.full(count, np.nan), np.full((count, n_states), np.nan)
+    stopped = any(stops[j] and int(r) in located for j, r in enumerate(rows))
+    times = np.tile(t, (count, 1)) if stopped else np.broadcast_to(t, (count, samples))
     for j, r in enumerate(rows):
         if int(r) in located:
             k, time_c, state_c = located[int(r)]
             contact[j], contact_time[j], contact_state[j] = True, time_c, state_c
             if stops[j]:
-                states[j, k + 1], times[j, k + 1], last[j] = state_c, time_c, k + 1
-    valid = np.arange(samples)[None, :] <= last[:, None]
+                states[j, :, k + 1], times[j, k + 1], last[j] = state_c, time_c, k + 1
     point = np.arange(count)
-    z = np.where(valid, states[:, :, iz], -np.inf)
+    if stopped:
+        valid = np.arange(samples)[None, :] <= last[:, None]
+        z, z_low = np.where(valid, states[:, iz], -np.inf), np.where(valid, states[:, iz], np.inf)
+        tg = np.where(valid, states[:, itg], -np.inf)
+    else:
+        z = z_low = states[:, iz]
+        tg = states[:, itg]
     t_peak, z_peak = _quadratic_peaks(times, z, last)
-    segment = np.clip(np.where(t_peak < times[point, np.argmax(z, axis=1)], np.argmax(z, axis=1) - 1, np.argmax(z, axis=1)), 0, np.maximum(last - 1, 0))
+    peak = np.argmax(z, axis=1)
+    segment = np.clip(np.where(t_peak < times[point, peak], peak - 1, peak), 0, np.maximum(last - 1, 0))
     t_a, t_b = times[point, segment], times[point, np.minimum(segment + 1, last)]
-    x_a, x_b = states[point, segment, ix], states[point, np.minimum(segment + 1, last), ix]
+    x_a, x_b = states[point, ix, segment], states[point, ix, np.minimum(segment + 1, last)]
     span = np.where(t_b > t_a, t_b - t_a, 1.0)
     distance = np.where(t_b > t_a, x_a + (t_peak - t_a) / span * (x_b - x_a), x_a)
-    final = states[point, last]
-    tg_max = np.max(np.where(valid, states[:, :, itg], -np.inf), axis=1)
+    final = states[point, :, last].T
+    tg_max = np.max(tg, axis=1)
     values = {
         "max_height_m": z_peak, "time_of_max_height_s": t_peak, "distance_at_max_height_m": distance,
-        "max_ground_penetration_m": np.maximum(0.0, -np.min(np.where(valid, states[:, :, iz], np.inf), axis=1)),
-        "fuel_kg": final[:, ifuel], "max_envelope_temperature_K": tg_max, "never_exceed_exceeded": tg_max > limits,
-        "final_time_s": times[point, last], "final_distance_m": final[:, ix], "final_height_m": final[:, iz],
-        "final_slip_speed_m_s": final[:, iu], "final_vertical_speed_m_s": final[:, ivz],
-        "final_envelope_temperature_K": final[:, itg], "final_fuel_kg": final[:, ifuel],
+        "max_ground_penetration_m": np.maximum(0.0, -np.min(z_low, axis=1)),
+        "fuel_kg": final[ifuel], "max_envelope_temperature_K": tg_max, "never_exceed_exceeded": tg_max > limits,
+        "final_time_s": times[point, last], "final_distance_m": final[ix], "final_height_m": final[iz],
+        "final_slip_speed_m_s": final[iu], "final_vertical_speed_m_s": final[ivz],
+        "final_envelope_temperature_K": final[itg], "final_fuel_kg": final[ifuel],
         "ground_contact_time_s": np.where(contact, contact_time, np.nan),
         "ground_contact_distance_m": np.where(contact, contact_state[:, ix], np.nan),
         "ground_contact_vertical_speed_m_s": np.where(contact, contact_state[:, ivz], np.nan),

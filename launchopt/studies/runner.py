@@ -72,8 +72,14 @@ class StudyReport:
 
 
 def default_chunk_size(points: int, workers: int) -> int:
-    """About four chunks per worker, at most 64 points each (a results write per chunk at most)."""
-    return max(1, min(_MAX_CHUNK, math.ceil(points / (4 * max(1, workers)))))
+    """About four chunks per worker (serial) or sixteen (parallel), at most 64 points each.
+
+    A results write per chunk at most. In parallel, the last chunks decide
+    when the run ends: with four chunks of 62 points per worker (992 points,
+    2 workers, ~70 ms a point) one worker idled for up to 4 s at the end.
+    """
+    per_worker = 4 if workers <= 1 else 16
+    return max(1, min(_MAX_CHUNK, math.ceil(points / (per_worker * max(1, workers)))))
 
 
 class _Progress:

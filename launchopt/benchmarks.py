@@ -1,0 +1,449 @@
+"""Benchmarks: launchopt against SciPy peers on the same problems, in one process and one run.
+
+    launchopt bench [--quick] [--json FILE] [--problems DIR]
+    python scripts/bench.py [--quick] [--json FILE]
+
+Every figure is a ratio against a peer measured in the same run, never an
+absolute goal on seconds. Where both are short they are timed in alternation
+(peer, ours, peer, ours, ...) and the medians compared, so a machine whose
+speed drifts during the run (shared or virtual CPUs) slows both alike.
+``--quick`` runs tiny sizes (the test suite's smoke test uses it so the
+benchmark cannot rot). Needs SciPy for the peers (``pip install
+"launchopt[bench]"``) and the problems/ folder of the source tree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import launchopt
+from launchopt.compiled import compiled, compiler_available, evaluate
+from launchopt.model import build_model, model_options
+from launchopt.output import atomic_write_text
+from launchopt.params import Method
+from launchopt.simulate import integrate, interpreted_grid
+
+__all__ = ["main", "interleaved_medians", "numpy_peer_rhs"]
+
+ROOT = Path(__file__).resolve().parents[1]  # the source tree (problems/ beside launchopt/)
+PROBLEMS = ROOT / "problems"
+
+
+def interleaved_medians(functions: dict, rounds: int) -> dict[str, float]:
+    """Median wall time of each function, the functions called in turn in every round. [s]
+
+    One warm-up call each first. Alternating peer and ours within a round
+    means a change of the machine's speed during the run (steal time on a
+    virtual machine, another job) affects both alike.
+    """
+    for function in functions.values():
+        function()
+    times: dict[str, list[float]] = {name: [] for name in functions}
+    for _ in range(rounds):
+        for name, function in functions.items():
+            start = time.perf_counter()
+            function()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(values) for name, values in times.items()}
+
+
+def median_time(function, repeats: int) -> float:
+    """Median wall time of ``function()`` over ``repeats`` calls (after one warm-up call). [s]"""
+    return interleaved_medians({"f": function}, repeats)["f"]
+
+
+def numpy_peer_rhs(scenario):
+    """Paper Eqs. (1)-(4) in plain numpy (uniform wind, frozen T_g): the SciPy peer's equations."""
+    b, site = scenario.balloon, scenario.site
+    rho_a = site.pressure / (site.gas_constant * site.temperature)
+    rho_g = site.pressure / (site.gas_constant * scenario.launch.envelope_temperature)
+    mass = rho_g * b.envelope_volume + b.virtual_mass_coefficient * rho_a * b.envelope_volume + b.inert_mass
+    half_rho_area = 0.5 * rho_a * math.pi * b.envelope_diameter**2 / 4.0
+    kx, kz, n = (half_rho_area * c / mass for c in (b.drag_coefficient_lateral, b.drag_coefficient_vertical, b.lift_coefficient))
+    static = site.gravity * (b.envelope_volume * (rho_a - rho_g) - b.inert_mass) / mass
+    w = scenario.wind.speed
+
+    def rhs(t, y):
+        x, u, z, vz = y
+        return [w - u, -kx * u * abs(u), vz, static + n * u * u - kz * abs(vz) * vz]
+
+    return rhs
+
+
+def bench_single_launch(scenario, repeats: int) -> dict:
+    from scipy.integrate import solve_ivp
+
+    model = build_model(model_options(scenario))
+    p = model.parameters(scenario)
+    x0 = model.scenario_initial_state(scenario)
+    n = scenario.simulation.n_steps
+    h = scenario.simulation.duration / n
+    controls = np.zeros((1, n))
+    t_eval = h * np.arange(n + 1)
+    rhs = numpy_peer_rhs(scenario)
+    peer = lambda: solve_ivp(rhs, (0.0, scenario.simulation.duration), x0[:4], method="RK45", rtol=1e-8, atol=1e-10, t_eval=t_eval)
+    ours_cvodes = lambda: integrate(model.options, Method.CVODES, x0, controls, p, h, 1e-8, 1e-10)
+    ours_rk4 = lambda: integrate(model.options, Method.RK4, x0, controls, p, h)
+    ours_simulate = lambda: launchopt.simulate(scenario)
+    grid_c = compiled(interpreted_grid(model.options, Method.RK4, n), enable=True)  # C, cached on disk; interpreted without a compiler
+    ours_rk4_c = lambda: evaluate(grid_c, x0, controls, p, h)[0]
+    medians = interleaved_medians({"peer": peer, "cvodes": ours_cvodes, "rk4": ours_rk4, "simulate": ours_simulate, "rk4_c": ours_rk4_c}, repeats)
+    t_peer, t_cvodes, t_rk4, t_sim, t_rk4_c = (medians[k] for k in ("peer", "cvodes", "rk4", "simulate", "rk4_c"))
+    z_peer = peer().y[2]
+    z_cvodes = np.concatenate([[x0[2]], ours_cvodes()[:, 2]])
+    z_rk4 = np.concatenate([[x0[2]], ours_rk4()[:, 2]])
+    return {
+        "peer": "scipy solve_ivp RK45 rtol 1e-8 on numpy equations",
+        "peer_s": t_peer,
+        "cvodes_s": t_cvodes,
+        "rk4_s": t_rk4,
+        "simulate_s": t_sim,
+        "speedup_cvodes": t_peer / t_cvodes,
+        "speedup_rk4": t_peer / t_rk4,
+        "speedup_simulate": t_peer / t_sim,
+        "rk4_compiled_s": t_rk4_c,
+        "speedup_rk4_compiled": t_peer / t_rk4_c,
+        "max_abs_difference_rk4_compiled_vs_interpreted": float(np.max(np.abs(ours_rk4_c().T - ours_rk4()))),
+        "max_abs_z_difference_cvodes_vs_peer_m": float(np.max(np.abs(z_cvodes - z_peer))),
+        "max_abs_z_difference_rk4_vs_peer_m": float(np.max(np.abs(z_rk4 - z_peer))),
+        "goal": ">= 10x",
+    }
+
+
+def bench_horizon_growth(scenario, horizons) -> list[dict]:
+    import dataclasses
+
+    rows = []
+    for horizon in horizons:
+        longer = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=float(horizon)))
+        rows.append({"horizon_s": horizon, "simulate_s": median_time(lambda: launchopt.simulate(longer), 3)})
+    return rows
+
+
+def bench_ocp_growth(scenario, interval_counts) -> list[dict]:
+    from launchopt.obstacles import ClearanceRequirement, Obstacle
+    from launchopt.ocp import min_launch_temperature
+
+    clearance = ClearanceRequirement((Obstacle("powerline", 150.0, 0.0, 15.0),), margin=2.0)
+    rows = []
+    for intervals in interval_counts:
+        result = min_launch_temperature(scenario, clearance, intervals=intervals)  # builds and caches
+        start = time.perf_counter()
+        result = min_launch_temperature(scenario, clearance, intervals=intervals)
+        rows.append({
+            "intervals": intervals,
+            "total_s": time.perf_counter() - start,
+            "solve_s": result.solve_time,
+            "iterations": result.iterations,
+            "success": result.success,
+            "objective_K": result.objective,
+        })
+    return rows
+
+
+def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, seed: int = 1) -> dict:
+    """simulate_many over C_L, C_Dx, C_vm +-20 % vs a solve_ivp loop on a subset (scaled to ``samples``).
+
+    Timed in alternation over ``rounds``: the peer on ``peer_subset`` points,
+    then each of our variants on all ``samples``. Our default is
+    ``simulate_many(..., method="rk4")`` as a user calls it: compiled to C
+    when a C compiler is present (from 1,000 points on, cached on disk; the
+    compilation is done before timing), mapped in one thread per CPU.
+    """
+    import dataclasses
+
+    from scipy.integrate import solve_ivp
+
+    rng = np.random.default_rng(seed)
+    b = scenario.balloon
+    draws = {
+        "balloon.lift_coefficient": b.lift_coefficient * rng.uniform(0.8, 1.2, samples),
+        "balloon.drag_coefficient_lateral": b.drag_coefficient_lateral * rng.uniform(0.8, 1.2, samples),
+        "balloon.virtual_mass_coefficient": b.virtual_mass_coefficient * rng.uniform(0.8, 1.2, samples),
+    }
+    stop = dataclasses.replace(scenario, ground=dataclasses.replace(scenario.ground, after_contact=launchopt.params.AfterContact.STOP))
+    duration = scenario.simulation.duration
+    peer_finals: list = []
+
+    def peer():
+        peer_finals.clear()
+        for k in range(peer_subset):
+            point = dataclasses.replace(stop, balloon=dataclasses.replace(
+                b, lift_coefficient=draws["balloon.lift_coefficient"][k],
+                drag_coefficient_lateral=draws["balloon.drag_coefficient_lateral"][k],
+                virtual_mass_coefficient=draws["balloon.virtual_mass_coefficient"][k]))
+            y0 = [0.0, scenario.wind.speed, 0.0, 0.0]
+            peer_finals.append(solve_ivp(numpy_peer_rhs(point), (0.0, duration), y0, method="RK45", rtol=1e-8, atol=1e-10).y[:, -1])
+
+    out: dict = {}
+    compiles = compiler_available()
+    variants = {
+        "default": lambda: out.__setitem__("default", launchopt.simulate_many(stop, draws, method="rk4")),
+        "one_thread": lambda: out.__setitem__("one_thread", launchopt.simulate_many(stop, draws, method="rk4", jit=compiles, threads=1)),
+        "interpreted": lambda: out.__setitem__("interpreted", launchopt.simulate_many(stop, draws, method="rk4", jit=False, threads=1)),
+    }
+    medians = interleaved_medians({"peer": peer, **variants}, rounds)
+    peer_scaled = medians["peer"] * samples / peer_subset
+    finals = np.array(peer_finals)
+    columns = out["default"]
+    finals_of = {name: np.column_stack([out[name][k] for k in ("final_distance_m", "final_height_m", "final_vertical_speed_m_s")])
+                 for name in variants}
+    ours_final = np.column_stack([columns["final_distance_m"][:peer_subset], columns["final_height_m"][:peer_subset]])
+    contact = np.isfinite(columns["ground_contact_time_s"][:peer_subset])
+    relative = np.abs(ours_final[~contact] - finals[~contact][:, [0, 2]]) / np.maximum(1.0, np.abs(finals[~contact][:, [0, 2]]))
+    scale = np.maximum(1.0, np.abs(finals_of["interpreted"]))
+    return {
+        "samples": samples,
+        "rounds": rounds,
+        "compiled": compiles,
+        "threads": os.cpu_count(),
+        "peer_s_scaled": peer_scaled,
+        "peer_subset": peer_subset,
+        "ours_s": medians["default"],
+        "speedup": peer_scaled / medians["default"],
+        "ours_one_thread_s": medians["one_thread"],
+        "speedup_one_thread": peer_scaled / medians["one_thread"],
+        "ours_interpreted_s": medians["interpreted"],
+        "speedup_interpreted": peer_scaled / medians["interpreted"],
+        "max_relative_difference_compiled_vs_interpreted": float(np.max(np.abs(finals_of["default"] - finals_of["interpreted"]) / scale)),
+        "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
+        "points_compared_with_peer": int((~contact).sum()),
+        "goal": ">= 50x, final states within 1e-4 relative",
+        "note": f"the solve_ivp loop was timed on {peer_subset} points and scaled to {samples}; medians of {rounds} alternating rounds",
+    }
+
+
+def _fuel_problem(problems: Path):
+    return launchopt.load_scenario(problems / "powerline_min_fuel.yaml")
+
+
+def slsqp_min_fuel_peer(scenario, levels: int = 20) -> dict:
+    """Single shooting: 20 piecewise-constant burner levels after the delay, SLSQP, solve_ivp RK45."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import minimize
+
+    b, site, th, bu = scenario.balloon, scenario.site, scenario.thermal, scenario.burners
+    opt = scenario.optimize
+    horizon, delay = opt.horizon or scenario.simulation.duration, opt.reaction_delay
+    limit = opt.max_envelope_temperature or th.never_exceed_temperature
+    (line,) = scenario.obstacles
+    need = line.height + opt.clearance_margin
+    rho_a = site.pressure / (site.gas_constant * site.temperature)
+    area = math.pi * b.envelope_diameter**2 / 4.0
+    surface = th.area(b.envelope_volume)
+    power = bu.installed_power
+    edges = np.linspace(delay, horizon, levels + 1)
+
+    def rhs(t, y, q):
+        x, u, z, vz, tg, fuel = y
+        k = min(max(int(np.searchsorted(edges, t, side="right")) - 1, 0), levels - 1)
+        qk = q[k] if t >= delay else 0.0
+        rho_g = site.pressure / (site.gas_constant * tg)
+        mass = rho_g * b.envelope_volume + b.virtual_mass_coefficient * rho_a * b.envelope_volume + b.inert_mass
+        half = 0.5 * rho_a * area
+        dvz = (site.gravity * b.envelope_volume * (rho_a - rho_g) - b.inert_mass * site.gravity
+               + half * b.lift_coefficient * u * u - half * b.drag_coefficient_vertical * abs(vz) * vz) / mass
+        dtg = (bu.efficiency * qk * power - th.heat_loss_coefficient * surface * (tg - site.temperature)) / (rho_g * b.envelope_volume * th.specific_heat)
+        return [scenario.wind.speed - u, -half * b.drag_coefficient_lateral * abs(u) * u / mass, vz, dvz, dtg, qk * power / bu.fuel_heating_value]
+
+    def flight(q):
+        y0 = [0.0, scenario.wind.speed, 0.0, 0.0, scenario.launch.envelope_temperature, 0.0]
+        return solve_ivp(rhs, (0.0, horizon), y0, args=(q,), method="RK45", rtol=1e-8, atol=1e-10, dense_output=True, max_step=0.5)
+
+    cache = {}
+
+    def run(q):
+        key = tuple(np.round(q, 12))
+        if key not in cache:
+            cache[key] = flight(q)
+        return cache[key]
+
+    def height_at_line(q):
+        sol = run(q)
+        t = np.linspace(0.0, horizon, 2001)
+        x, z = sol.sol(t)[0], sol.sol(t)[2]
+        return float(np.interp(line.distance, x, z)) - need if x[-1] >= line.distance else -need
+
+    constraints = [
+        {"type": "ineq", "fun": height_at_line},
+        {"type": "ineq", "fun": lambda q: limit - float(np.max(run(q).sol(np.linspace(0.0, horizon, 901))[4]))},
+        {"type": "ineq", "fun": lambda q: float(np.min(run(q).sol(np.linspace(0.0, horizon, 901))[2]))},
+    ]
+    start = time.perf_counter()
+    result = minimize(lambda q: float(run(q).y[5, -1]), np.full(levels, 0.2), method="SLSQP", bounds=[(0.0, 1.0)] * levels,
+                      constraints=constraints, options={"maxiter": 200, "ftol": 1e-9})
+    elapsed = time.perf_counter() - start
+    return {"fuel_kg": float(run(result.x).y[5, -1]), "time_s": elapsed, "success": bool(result.success), "iterations": int(result.nit),
+            "line_margin_m": height_at_line(result.x)}
+
+
+def bench_min_fuel(problems: Path, intervals: int) -> dict:
+    scenario = _fuel_problem(problems)
+    import dataclasses
+
+    scenario = dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, intervals=intervals))
+    launchopt.optimize(scenario)  # build once
+    start = time.perf_counter()
+    result = launchopt.optimize(scenario)
+    ours = time.perf_counter() - start
+    peer = slsqp_min_fuel_peer(scenario)
+    return {
+        "intervals": intervals,
+        "ours_s": ours,
+        "ours_solve_s": result.solve_time,
+        "ours_fuel_kg": result.fuel,
+        "ours_iterations": result.iterations,
+        "ours_success": result.success,
+        "peer": "scipy SLSQP single shooting, 20 levels, solve_ivp RK45 rtol 1e-8",
+        "peer_s": peer["time_s"],
+        "peer_fuel_kg": peer["fuel_kg"],
+        "peer_success": peer["success"],
+        "peer_line_margin_m": peer["line_margin_m"],
+        "speedup": peer["time_s"] / ours,
+        "goal": ">= 10x at an objective no worse; <= 50 Ipopt iterations",
+    }
+
+
+def bench_study(problems: Path, points: int, workers: int) -> dict:
+    """A min_launch_temperature study as a user runs it: ``launchopt study --workers 1`` against ``--workers N``.
+
+    Each is a fresh ``launchopt`` process (import, NLP builds and all), so
+    neither side inherits the other's built solvers.
+    """
+    from launchopt.scenario import read_yaml
+
+    import yaml
+
+    data = read_yaml(problems / "study_launch_envelope.yaml")
+    side = max(2, int(round(math.sqrt(points))))
+    data["study"]["grid"] = {"wind.speed": {"start": "2 kn", "stop": "16 kn", "num": side},
+                             "balloon.inert_mass": {"start": "700 kg", "stop": "850 kg", "num": max(1, points // side)}}
+    count = side * max(1, points // side)
+    timings = {}
+    with tempfile.TemporaryDirectory() as work:
+        spec = Path(work) / "study.yaml"
+        spec.write_text(yaml.safe_dump(data))
+        for label, n in (("serial", 1), ("parallel", workers)):
+            command = [sys.executable, "-m", "launchopt", "study", str(spec), "--out", str(Path(work) / label), "--workers", str(n), "--no-plots"]
+            start = time.perf_counter()
+            result = subprocess.run(command, capture_output=True, text=True)
+            timings[label] = time.perf_counter() - start
+            if result.returncode not in (0, 1):
+                raise RuntimeError(f"{' '.join(command)} failed ({result.returncode}): {result.stderr.strip()[-500:]}")
+    return {
+        "points": count,
+        "serial_ms_per_point": 1e3 * timings["serial"] / count,
+        "parallel_ms_per_point": 1e3 * timings["parallel"] / count,
+        "workers": workers,
+        "speedup": timings["serial"] / timings["parallel"],
+        "goal": ">= 1.7x with 2 workers",
+        "note": "each a fresh `launchopt study` process, import and solver builds included",
+    }
+
+
+def machine() -> dict:
+    import casadi
+    import scipy
+
+    return {
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpus": __import__("os").cpu_count(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "casadi": casadi.__version__,
+        "launchopt": launchopt.__version__,
+    }
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help="tiny sizes, a few seconds (the test suite's smoke test); ratios not meaningful")
+    parser.add_argument("--json", metavar="FILE", help="also write the results as JSON (for machines)")
+    parser.add_argument("--problems", metavar="DIR", type=Path, default=PROBLEMS,
+                        help="the problems/ folder of the source tree (default: %(default)s)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="launchopt bench", description=__doc__.splitlines()[0],
+                                     epilog="Full sizes take several minutes and use every CPU; see BENCHMARKS.md.")
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmarks of ``args`` (quick, json, problems); print the table. Exit code 0, or 2 for bad input."""
+    try:
+        import scipy  # noqa: F401 - the peers
+    except ImportError:
+        print('launchopt bench: error: the peers need SciPy: pip install "launchopt[bench]"', file=sys.stderr)
+        return 2
+    problems = Path(args.problems)
+    needed = ("daidzic_case_u.yaml", "powerline_min_fuel.yaml", "study_launch_envelope.yaml")
+    missing = [name for name in needed if not (problems / name).is_file()]
+    if missing:
+        print(f"launchopt bench: error: {problems}: expected the problems/ folder of the source tree with {', '.join(missing)} "
+              "(give it with --problems DIR)", file=sys.stderr)
+        return 2
+    scenario = launchopt.load_scenario(problems / "daidzic_case_u.yaml")
+    quick = args.quick
+    results = {"machine": machine(), "quick": quick}
+    results["single_launch"] = bench_single_launch(scenario, 3 if quick else 41)
+    results["horizon_growth"] = bench_horizon_growth(scenario, [15, 30] if quick else [15, 30, 60, 120, 240])
+    results["ocp_growth"] = bench_ocp_growth(scenario, [20] if quick else [50, 100, 200, 400])
+    results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
+    results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100)
+    results["study"] = bench_study(problems, 4 if quick else 1000, 2)
+    print_table(results)
+    if args.json:
+        atomic_write_text(args.json, json.dumps(results, indent=2, default=float) + "\n")
+    return 0
+
+
+def print_table(results: dict) -> None:
+    single = results["single_launch"]
+    row = "{:58s} {:>11s} {:>11s} {:>8s}  {}"
+    print(row.format("benchmark", "ours", "peer", "ratio", "goal"))
+    ms = lambda seconds: f"{seconds * 1e3:.2f} ms"  # noqa: E731
+    s = lambda seconds: f"{seconds:.2f} s"  # noqa: E731
+    peer = ms(single["peer_s"])
+    print(row.format("one case-U launch, cvodes (built, reused)", ms(single["cvodes_s"]), peer, f"{single['speedup_cvodes']:.1f}x", single["goal"]))
+    print(row.format("one case-U launch, RK4 0.1 s (built, reused)", ms(single["rk4_s"]), peer, f"{single['speedup_rk4']:.1f}x", ""))
+    print(row.format("one case-U launch, RK4 0.1 s compiled to C (LAUNCHOPT_JIT=1)", ms(single["rk4_compiled_s"]), peer, f"{single['speedup_rk4_compiled']:.1f}x", ""))
+    print(row.format("one case-U launch, launchopt.simulate() whole", ms(single["simulate_s"]), peer, f"{single['speedup_simulate']:.1f}x", ""))
+    print(f"  agreement with the peer: max |dz| cvodes {single['max_abs_z_difference_cvodes_vs_peer_m']:.1e} m, rk4 {single['max_abs_z_difference_rk4_vs_peer_m']:.1e} m")
+    print("simulation time vs horizon: " + ", ".join(f"{r['horizon_s']} s: {r['simulate_s'] * 1e3:.1f} ms" for r in results["horizon_growth"]))
+    print("min_launch_temperature (powerline) vs intervals: " + ", ".join(
+        f"{r['intervals']}: {r['total_s'] * 1e3:.0f} ms, {r['iterations']} it" for r in results["ocp_growth"]))
+    mc = results["monte_carlo"]
+    peer = s(mc["peer_s_scaled"])
+    how = f"compiled, {mc['threads']} threads" if mc["compiled"] and mc["samples"] >= 1000 else "interpreted"
+    print(row.format(f"Monte Carlo, {mc['samples']} launches, simulate_many RK4 ({how})", s(mc["ours_s"]), peer, f"{mc['speedup']:.1f}x", mc["goal"]))
+    print(row.format("  same, one thread", s(mc["ours_one_thread_s"]), peer, f"{mc['speedup_one_thread']:.1f}x", ""))
+    print(row.format("  same, interpreted (jit=False), one thread", s(mc["ours_interpreted_s"]), peer, f"{mc['speedup_interpreted']:.1f}x",
+                     f"compiled vs interpreted {mc['max_relative_difference_compiled_vs_interpreted']:.0e} rel."))
+    print(f"  {mc['note']}; max relative final-state difference from the peer {mc['max_relative_final_state_difference']:.1e}")
+    mf = results["min_fuel"]
+    print(row.format(f"min_fuel, {mf['intervals']} intervals (built solver reused)", s(mf["ours_s"]), s(mf["peer_s"]), f"{mf['speedup']:.1f}x", mf["goal"]))
+    print(f"  fuel: ours {mf['ours_fuel_kg']:.4f} kg in {mf['ours_iterations']} Ipopt iterations; SLSQP peer {mf['peer_fuel_kg']:.4f} kg "
+          f"(success {mf['peer_success']}, line margin {mf['peer_line_margin_m']:+.3f} m)")
+    st = results["study"]
+    print(row.format(f"min_launch_temperature study, {st['points']} points, --workers {st['workers']} vs 1",
+                     f"{st['parallel_ms_per_point']:.0f} ms/pt", f"{st['serial_ms_per_point']:.0f} ms/pt", f"{st['speedup']:.2f}x", st["goal"]))
+    print(f"  {st['note']}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
