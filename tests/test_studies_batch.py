@@ -110,3 +110,27 @@ def test_keys_that_cannot_be_batched_are_refused(case_u, key, text):
 def test_unequal_lengths_are_refused(case_u):
     with pytest.raises(ScenarioError, match="expected 3 values"):
         simulate_many(case_u, {"wind.speed": [1.0, 2.0, 3.0], "balloon.inert_mass": [700.0, 800.0]})
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_point_with_non_finite_samples_is_reported_and_its_neighbours_are_not_touched(case_u, monkeypatch, bad):
+    # The batch's finiteness test is a sum over each point's samples: NaN or an infinity in any one
+    # sample must flag that point (status non_finite, success False) and leave the others as they were.
+    from launchopt.studies import batch
+
+    overrides = {"wind.speed": [5.5, 6.0, 7.0]}  # all three lift off, so the batch holds all three
+    clean = simulate_many(_scenario(case_u, AfterContact.STOP), overrides)
+    assert "no_liftoff" not in list(clean["status"])
+    original = batch._integrate
+
+    def poisoned(*args, **kwargs):
+        states = original(*args, **kwargs)
+        states[1, 3, 200] = bad  # point 1, vertical speed, sample 200
+        return states
+
+    monkeypatch.setattr(batch, "_integrate", poisoned)
+    columns = simulate_many(_scenario(case_u, AfterContact.STOP), overrides)
+    assert list(columns["status"]) == [clean["status"][0], "non_finite", clean["status"][2]]
+    assert not columns["success"][1] and "non-finite" in columns["message"][1]
+    for name in ("max_height_m", "final_distance_m", "ground_contact_time_s"):
+        np.testing.assert_array_equal(columns[name][[0, 2]], clean[name][[0, 2]])
