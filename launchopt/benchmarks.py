@@ -289,7 +289,7 @@ def slsqp_min_fuel_peer(scenario, levels: int = 20) -> dict:
             "line_margin_m": height_at_line(result.x)}
 
 
-def bench_min_fuel(problems: Path, intervals: int) -> dict:
+def bench_min_fuel(problems: Path, intervals: int, levels: int = 20) -> dict:
     scenario = _fuel_problem(problems)
     import dataclasses
 
@@ -298,7 +298,7 @@ def bench_min_fuel(problems: Path, intervals: int) -> dict:
     start = time.perf_counter()
     result = launchopt.optimize(scenario)
     ours = time.perf_counter() - start
-    peer = slsqp_min_fuel_peer(scenario)
+    peer = slsqp_min_fuel_peer(scenario, levels)
     return {
         "intervals": intervals,
         "ours_s": ours,
@@ -306,7 +306,7 @@ def bench_min_fuel(problems: Path, intervals: int) -> dict:
         "ours_fuel_kg": result.fuel,
         "ours_iterations": result.iterations,
         "ours_success": result.success,
-        "peer": "scipy SLSQP single shooting, 20 levels, solve_ivp RK45 rtol 1e-8",
+        "peer": f"scipy SLSQP single shooting, {levels} levels, solve_ivp RK45 rtol 1e-8",
         "peer_s": peer["time_s"],
         "peer_fuel_kg": peer["fuel_kg"],
         "peer_success": peer["success"],
@@ -316,40 +316,73 @@ def bench_min_fuel(problems: Path, intervals: int) -> dict:
     }
 
 
+def _study_file(problems: Path, points: int, directory: Path, name: str) -> tuple[Path, int]:
+    """The launch-envelope study of problems/ on a grid of about ``points`` points, written to ``directory``."""
+    import yaml
+
+    from launchopt.scenario import read_yaml
+
+    data = read_yaml(problems / "study_launch_envelope.yaml")
+    side = max(2, int(round(math.sqrt(points))))
+    rows = max(1, points // side)
+    data["study"]["grid"] = {"wind.speed": {"start": "2 kn", "stop": "16 kn", "num": side},
+                             "balloon.inert_mass": {"start": "700 kg", "stop": "850 kg", "num": rows}}
+    path = directory / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path, side * rows
+
+
+def _study_command(spec: Path, out: Path, workers: int) -> list[str]:
+    return [sys.executable, "-m", "launchopt", "study", str(spec), "--out", str(out), "--workers", str(workers), "--no-plots", "--quiet"]
+
+
+def _finish(process: subprocess.Popen, command: list[str]) -> None:
+    _, stderr = process.communicate()
+    if process.returncode not in (0, 1):  # 1: some points infeasible, as expected of a launch envelope
+        raise RuntimeError(f"{' '.join(command)} failed ({process.returncode}): {stderr.strip()[-500:]}")
+
+
 def bench_study(problems: Path, points: int, workers: int) -> dict:
     """A min_launch_temperature study as a user runs it: ``launchopt study --workers 1`` against ``--workers N``.
 
     Each is a fresh ``launchopt`` process (import, NLP builds and all), so
-    neither side inherits the other's built solvers.
+    neither side inherits the other's built solvers. The machine's own
+    ceiling is measured too: a quarter of the study run by one process
+    alone, then by ``workers`` independent processes at once; N processes
+    that each slow down by a factor s cannot give more than N / s.
     """
-    from launchopt.scenario import read_yaml
-
-    import yaml
-
-    data = read_yaml(problems / "study_launch_envelope.yaml")
-    side = max(2, int(round(math.sqrt(points))))
-    data["study"]["grid"] = {"wind.speed": {"start": "2 kn", "stop": "16 kn", "num": side},
-                             "balloon.inert_mass": {"start": "700 kg", "stop": "850 kg", "num": max(1, points // side)}}
-    count = side * max(1, points // side)
     timings = {}
     with tempfile.TemporaryDirectory() as work:
-        spec = Path(work) / "study.yaml"
-        spec.write_text(yaml.safe_dump(data))
+        work = Path(work)
+        spec, count = _study_file(problems, points, work, "study")
         for label, n in (("serial", 1), ("parallel", workers)):
-            command = [sys.executable, "-m", "launchopt", "study", str(spec), "--out", str(Path(work) / label), "--workers", str(n), "--no-plots"]
+            command = _study_command(spec, work / label, n)
             start = time.perf_counter()
-            result = subprocess.run(command, capture_output=True, text=True)
+            _finish(subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True), command)
             timings[label] = time.perf_counter() - start
-            if result.returncode not in (0, 1):
-                raise RuntimeError(f"{' '.join(command)} failed ({result.returncode}): {result.stderr.strip()[-500:]}")
+        part, part_count = _study_file(problems, max(4, points // 4), work, "part")
+        command = _study_command(part, work / "solo", 1)
+        start = time.perf_counter()
+        _finish(subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True), command)
+        solo = time.perf_counter() - start
+        commands = [_study_command(part, work / f"copy{k}", 1) for k in range(workers)]
+        start = time.perf_counter()
+        processes = [subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for c in commands]
+        for process, command in zip(processes, commands):
+            _finish(process, command)
+        together = time.perf_counter() - start
+    ceiling = workers * solo / together
     return {
         "points": count,
         "serial_ms_per_point": 1e3 * timings["serial"] / count,
         "parallel_ms_per_point": 1e3 * timings["parallel"] / count,
         "workers": workers,
         "speedup": timings["serial"] / timings["parallel"],
+        "machine_ceiling": ceiling,
+        "ceiling_points": part_count,
         "goal": ">= 1.7x with 2 workers",
-        "note": "each a fresh `launchopt study` process, import and solver builds included",
+        "note": (f"each a fresh `launchopt study` process, import and solver builds included; machine ceiling {ceiling:.2f}x: "
+                 f"{workers} independent serial runs of {part_count} points at once took {together:.1f} s, one alone {solo:.1f} s"),
     }
 
 
@@ -404,7 +437,7 @@ def run(args: argparse.Namespace) -> int:
     results["horizon_growth"] = bench_horizon_growth(scenario, [15, 30] if quick else [15, 30, 60, 120, 240])
     results["ocp_growth"] = bench_ocp_growth(scenario, [20] if quick else [50, 100, 200, 400])
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
-    results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100)
+    results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20)
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
     print_table(results)
     if args.json:

@@ -77,7 +77,9 @@ def to_si(value, unit: str) -> float:
     return number
 
 
+@functools.lru_cache(maxsize=4096)
 def _parse_string(text: str, unit: str, what: str, example: str) -> float:
+    """``text`` in ``unit``; cached, as a study parses the same strings for every point (a failure is not cached)."""
     match = _NUMBER.match(text)
     if match is None:
         raise ValueError(f"expected {what} such as {example}, got {text!r}")
