@@ -430,6 +430,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt bench: error: {problems}: expected the problems/ folder of the source tree with {', '.join(missing)} "
               "(give it with --problems DIR)", file=sys.stderr)
         return 2
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        print(f"launchopt bench: error: --json {args.json}: the folder {Path(args.json).resolve().parent} does not exist", file=sys.stderr)
+        return 2
     scenario = launchopt.load_scenario(problems / "daidzic_case_u.yaml")
     quick = args.quick
     results = {"machine": machine(), "quick": quick}

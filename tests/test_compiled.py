@@ -141,3 +141,10 @@ def test_bench_command_refuses_a_folder_without_the_problems(tmp_path):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert str(tmp_path) in result.stderr and "daidzic_case_u.yaml" in result.stderr and "--problems" in result.stderr
+
+
+def test_bench_command_refuses_a_json_path_in_a_missing_folder(tmp_path):
+    # Checked before minutes of benchmarking, not after.
+    result = subprocess.run([sys.executable, "-m", "launchopt", "bench", "--quick", "--json", str(tmp_path / "no" / "such.json")],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr and "does not exist" in result.stderr
