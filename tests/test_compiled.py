@@ -148,3 +148,9 @@ def test_bench_command_refuses_a_json_path_in_a_missing_folder(tmp_path):
     result = subprocess.run([sys.executable, "-m", "launchopt", "bench", "--quick", "--json", str(tmp_path / "no" / "such.json")],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "does not exist" in result.stderr
+
+
+def test_bench_command_without_scipy_says_how_to_get_it():
+    code = "import sys; sys.modules['scipy'] = None; from launchopt.cli import main; sys.exit(main(['bench', '--quick']))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr and "launchopt[bench]" in result.stderr

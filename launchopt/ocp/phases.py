@@ -115,8 +115,8 @@ class PhasePlan:
 
 #: Intervals are shared out among the phases in steps of n_intervals // INTERVAL_QUANTA (at least
 #: 1). Each different split is a different NLP structure, built once (about 0.3 s at 60
-#: intervals); shared out one by one, a sweep over the wind met a new split every ~15 points
-#: (13 builds in 196 points), in steps of 1/12 of the intervals it meets at most ~12 per plan shape.
+#: intervals, in every worker process); shared out one by one, the 992-point launch envelope of
+#: problems/ met 24 different splits, in steps of 1/12 of the intervals 6 (at most ~12 per plan shape).
 INTERVAL_QUANTA = 12
 
 
