@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import launchopt
+from launchopt.errors import LaunchoptError
 from launchopt.compiled import compiled, compiler_available, evaluate
 from launchopt.model import build_model, model_options
 from launchopt.output import atomic_write_text
@@ -187,8 +188,25 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
             y0 = [0.0, scenario.wind.speed, 0.0, 0.0]
             peer_finals.append(solve_ivp(numpy_peer_rhs(point), (0.0, duration), y0, method="RK45", rtol=1e-8, atol=1e-10).y[:, -1])
 
+    from launchopt.studies.batch import _cpus, _sample_grid, _use_jit
+
     out: dict = {}
     compiles = compiler_available()
+    default_compiles = _use_jit(None, samples)
+    compile_s = None
+    if default_compiles:  # the one-time cost a first run pays (excluded below: the warm-up call pays it)
+        with tempfile.TemporaryDirectory() as cache:
+            saved = os.environ.get("LAUNCHOPT_CACHE")
+            os.environ["LAUNCHOPT_CACHE"] = cache
+            try:
+                start = time.perf_counter()
+                _sample_grid.__wrapped__(model_options(stop), Method.RK4, stop.simulation.n_steps, True)
+                compile_s = time.perf_counter() - start
+            finally:
+                if saved is None:
+                    os.environ.pop("LAUNCHOPT_CACHE")
+                else:
+                    os.environ["LAUNCHOPT_CACHE"] = saved
     variants = {
         "default": lambda: out.__setitem__("default", launchopt.simulate_many(stop, draws, method="rk4")),
         "one_thread": lambda: out.__setitem__("one_thread", launchopt.simulate_many(stop, draws, method="rk4", jit=compiles, threads=1)),
@@ -207,8 +225,10 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
     return {
         "samples": samples,
         "rounds": rounds,
-        "compiled": compiles,
-        "threads": os.cpu_count(),
+        "compiled": default_compiles,
+        "compile_s": compile_s,
+        "compiler": compiles,
+        "threads": _cpus() if default_compiles else 1,
         "peer_s_scaled": peer_scaled,
         "peer_subset": peer_subset,
         "ours_s": medians["default"],
@@ -221,7 +241,9 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
         "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
         "points_compared_with_peer": int((~contact).sum()),
         "goal": ">= 50x, final states within 1e-4 relative",
-        "note": f"the solve_ivp loop was timed on {peer_subset} points and scaled to {samples}; medians of {rounds} alternating rounds",
+        "note": (f"the solve_ivp loop (one CPU) was timed on {peer_subset} points and scaled to {samples}; medians of {rounds} "
+                 "alternating rounds; the one-thread row is the like-for-like one"
+                 + (f"; compiling the grid once took {compile_s:.1f} s (not in the times: cached on disk)" if compile_s is not None else "")),
     }
 
 
@@ -289,29 +311,39 @@ def slsqp_min_fuel_peer(scenario, levels: int = 20) -> dict:
             "line_margin_m": height_at_line(result.x)}
 
 
-def bench_min_fuel(problems: Path, intervals: int, levels: int = 20) -> dict:
-    scenario = _fuel_problem(problems)
+def bench_min_fuel(problems: Path, intervals: int, levels: int = 20, rounds: int = 3) -> dict:
+    """min_fuel against the SLSQP peer: the first call (NLP build included) and medians of alternating rounds."""
     import dataclasses
 
+    scenario = _fuel_problem(problems)
     scenario = dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, intervals=intervals))
-    launchopt.optimize(scenario)  # build once
     start = time.perf_counter()
-    result = launchopt.optimize(scenario)
-    ours = time.perf_counter() - start
-    peer = slsqp_min_fuel_peer(scenario, levels)
+    launchopt.optimize(scenario)  # builds the NLP (cached per structure)
+    first = time.perf_counter() - start
+    ours_times, peer_times = [], []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        result = launchopt.optimize(scenario)
+        ours_times.append(time.perf_counter() - start)
+        peer = slsqp_min_fuel_peer(scenario, levels)
+        peer_times.append(peer["time_s"])
+    ours, peer_s = statistics.median(ours_times), statistics.median(peer_times)
     return {
         "intervals": intervals,
+        "rounds": rounds,
         "ours_s": ours,
+        "ours_first_call_s": first,
         "ours_solve_s": result.solve_time,
         "ours_fuel_kg": result.fuel,
         "ours_iterations": result.iterations,
         "ours_success": result.success,
         "peer": f"scipy SLSQP single shooting, {levels} levels, solve_ivp RK45 rtol 1e-8",
-        "peer_s": peer["time_s"],
+        "peer_s": peer_s,
         "peer_fuel_kg": peer["fuel_kg"],
         "peer_success": peer["success"],
         "peer_line_margin_m": peer["line_margin_m"],
-        "speedup": peer["time_s"] / ours,
+        "speedup": peer_s / ours,
+        "speedup_first_call": peer_s / first,
         "goal": ">= 10x at an objective no worse; <= 50 Ipopt iterations",
     }
 
@@ -413,7 +445,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="launchopt bench", description=__doc__.splitlines()[0],
                                      epilog="Full sizes take several minutes and use every CPU; see BENCHMARKS.md.")
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except (LaunchoptError, OSError, RuntimeError) as exc:  # one line, as the launchopt command
+        print(f"launchopt bench: error: {exc}", file=sys.stderr)
+        return 3
 
 
 def run(args: argparse.Namespace) -> int:
@@ -430,9 +467,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt bench: error: {problems}: expected the problems/ folder of the source tree with {', '.join(missing)} "
               "(give it with --problems DIR)", file=sys.stderr)
         return 2
-    if args.json and not Path(args.json).resolve().parent.is_dir():
-        print(f"launchopt bench: error: --json {args.json}: the folder {Path(args.json).resolve().parent} does not exist", file=sys.stderr)
-        return 2
+    if args.json:
+        target = Path(args.json).resolve()
+        problem = ("is a folder" if target.is_dir() else f"the folder {target.parent} does not exist" if not target.parent.is_dir()
+                   else f"the folder {target.parent} is not writable" if not os.access(target.parent, os.W_OK) else None)
+        if problem:  # checked before minutes of benchmarking, not after
+            print(f"launchopt bench: error: --json {args.json}: {problem}", file=sys.stderr)
+            return 2
     scenario = launchopt.load_scenario(problems / "daidzic_case_u.yaml")
     quick = args.quick
     results = {"machine": machine(), "quick": quick}
@@ -440,7 +481,7 @@ def run(args: argparse.Namespace) -> int:
     results["horizon_growth"] = bench_horizon_growth(scenario, [15, 30] if quick else [15, 30, 60, 120, 240])
     results["ocp_growth"] = bench_ocp_growth(scenario, [20] if quick else [50, 100, 200, 400])
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
-    results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20)
+    results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20, 1 if quick else 3)
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
     print_table(results)
     if args.json:
@@ -465,16 +506,18 @@ def print_table(results: dict) -> None:
         f"{r['intervals']}: {r['total_s'] * 1e3:.0f} ms, {r['iterations']} it" for r in results["ocp_growth"]))
     mc = results["monte_carlo"]
     peer = s(mc["peer_s_scaled"])
-    how = f"compiled, {mc['threads']} threads" if mc["compiled"] and mc["samples"] >= 1000 else "interpreted"
+    how = f"compiled, {mc['threads']} threads" if mc["compiled"] else "interpreted"
     print(row.format(f"Monte Carlo, {mc['samples']} launches, simulate_many RK4 ({how})", s(mc["ours_s"]), peer, f"{mc['speedup']:.1f}x", mc["goal"]))
-    print(row.format("  same, one thread", s(mc["ours_one_thread_s"]), peer, f"{mc['speedup_one_thread']:.1f}x", ""))
+    one = "compiled (jit=True), one thread (like for like)" if mc["compiler"] else "interpreted, one thread (no C compiler)"
+    print(row.format(f"  {one}", s(mc["ours_one_thread_s"]), peer, f"{mc['speedup_one_thread']:.1f}x", ""))
     print(row.format("  same, interpreted (jit=False), one thread", s(mc["ours_interpreted_s"]), peer, f"{mc['speedup_interpreted']:.1f}x",
                      f"compiled vs interpreted {mc['max_relative_difference_compiled_vs_interpreted']:.0e} rel."))
     print(f"  {mc['note']}; max relative final-state difference from the peer {mc['max_relative_final_state_difference']:.1e}")
     mf = results["min_fuel"]
     print(row.format(f"min_fuel, {mf['intervals']} intervals (built solver reused)", s(mf["ours_s"]), s(mf["peer_s"]), f"{mf['speedup']:.1f}x", mf["goal"]))
+    print(row.format("  same, first call (NLP build included)", s(mf["ours_first_call_s"]), s(mf["peer_s"]), f"{mf['speedup_first_call']:.1f}x", ""))
     print(f"  fuel: ours {mf['ours_fuel_kg']:.4f} kg in {mf['ours_iterations']} Ipopt iterations; SLSQP peer {mf['peer_fuel_kg']:.4f} kg "
-          f"(success {mf['peer_success']}, line margin {mf['peer_line_margin_m']:+.3f} m)")
+          f"(success {mf['peer_success']}, line margin {mf['peer_line_margin_m']:+.3f} m); medians of {mf['rounds']} alternating rounds")
     st = results["study"]
     print(row.format(f"min_launch_temperature study, {st['points']} points, --workers {st['workers']} vs 1",
                      f"{st['parallel_ms_per_point']:.0f} ms/pt", f"{st['serial_ms_per_point']:.0f} ms/pt", f"{st['speedup']:.2f}x", st["goal"]))

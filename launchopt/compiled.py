@@ -4,9 +4,11 @@
 system C compiler into a shared library kept in a cache folder, and loads it
 with ``casadi.external``. The library is named by a hash of the Function's
 serialisation, so a changed model or grid gets a new library and an unchanged
-one is compiled once per machine. It is opt-in: set ``LAUNCHOPT_JIT=1`` (or
-pass ``enable=True``). Without a C compiler, or if compiling fails, the
-interpreted Function is returned and a one-line notice is printed once.
+one is compiled once per machine. Single simulations compile only with
+``LAUNCHOPT_JIT=1`` (or ``enable=True``); :func:`launchopt.simulate_many`
+compiles by default from 1,000 launches (``LAUNCHOPT_JIT=0`` turns that
+off). Without a C compiler, or if compiling fails, the interpreted Function
+is returned and a one-line notice is printed once.
 
 Cache folder: ``$LAUNCHOPT_CACHE``, else ``~/.cache/launchopt``.
 """
@@ -28,9 +30,11 @@ import numpy as np
 __all__ = ["compiled", "jit_enabled", "jit_setting", "compiler_available", "cache_directory", "evaluate"]
 
 _NOTICED: set[str] = set()
-#: Optimisation flags. -O3 ran the RK4 grid 12 % faster than -O2 with bit-identical results; no
-#: -march=native or -ffast-math, which let the compiler fuse or reorder operations and change the bits.
-_FLAGS = ("-O3",)
+#: Optimisation flags. -O3 ran the RK4 grid 12 % faster than -O2 with bit-identical results.
+#: -ffp-contract=off: no fused multiply-adds (GCC fuses them by default where the CPU has them,
+#: e.g. aarch64), so that the compiled results equal the interpreted ones bit for bit; no
+#: -march=native or -ffast-math for the same reason.
+_FLAGS = ("-O3", "-ffp-contract=off")
 
 
 def jit_setting() -> bool | None:
@@ -93,7 +97,7 @@ def compiled(function: ca.Function, enable: bool | None = None) -> ca.Function:
     if not library.exists():
         try:
             _build(function, name, key, directory, library, compiler)
-        except (OSError, subprocess.CalledProcessError, RuntimeError) as exc:
+        except (OSError, subprocess.SubprocessError, RuntimeError) as exc:  # SubprocessError: failed or timed out
             _notice(f"could not compile {name} ({exc.__class__.__name__}): using the interpreted function")
             return function
     return ca.external(name, str(library))

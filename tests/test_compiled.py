@@ -86,24 +86,31 @@ def test_compiled_grid_and_batch_equal_interpreted(case_u, tmp_path, monkeypatch
 
 
 @pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler on this machine")
-def test_threaded_compiled_batch_equals_one_interpreted_launch_at_a_time(case_u, tmp_path, monkeypatch):
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("after_contact", ["continue", "stop"])
+def test_threaded_compiled_batch_equals_one_interpreted_launch_at_a_time(case_u, tmp_path, monkeypatch, threads, after_contact):
     # The fast path as users get it (compiled grid, mapped in 2 threads, batches of 3 so that a partial
     # batch occurs) against the interpreted map and against separate simulate(rk4) calls: the same
     # operations on the same numbers, so equal to the last bit (1e-12 allows for a compiler's rounding).
     import launchopt
     from launchopt.studies import simulate_many
 
-    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
-    overrides = {"wind.speed": [0.0, 3.0, 5.66, 8.0, 6.5], "balloon.lift_coefficient": [0.2, 0.25, 0.3, 0.35, 0.28]}
-    fast = simulate_many(case_u, overrides, jit=True, threads=2, batch_size=3)
-    slow = simulate_many(case_u, overrides, jit=False, threads=1)
-    for name in ("max_height_m", "time_of_max_height_s", "final_distance_m", "final_height_m", "ground_contact_time_s"):
-        np.testing.assert_allclose(fast[name], slow[name], rtol=1e-12, atol=1e-12, equal_nan=True)
     import dataclasses
+
+    from launchopt.params import AfterContact
+
+    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
+    case_u = dataclasses.replace(case_u, ground=dataclasses.replace(case_u.ground, after_contact=AfterContact(after_contact)))
+    overrides = {"wind.speed": [0.0, 3.0, 5.66, 8.0, 5.66], "balloon.inert_mass": [780.0, 800.0, 840.0, 860.0, 820.0]}
+    fast = simulate_many(case_u, overrides, jit=True, threads=threads, batch_size=3)
+    slow = simulate_many(case_u, overrides, jit=False, threads=1)
+    assert np.isfinite(slow["ground_contact_time_s"]).sum() >= 2  # touchdowns, so the contact sample is exercised
+    for name in ("max_height_m", "time_of_max_height_s", "final_time_s", "final_distance_m", "final_height_m", "ground_contact_time_s"):
+        np.testing.assert_allclose(fast[name], slow[name], rtol=1e-12, atol=1e-12, equal_nan=True)
 
     for i in range(5):
         point = dataclasses.replace(case_u, wind=dataclasses.replace(case_u.wind, speed=overrides["wind.speed"][i]),
-                                    balloon=dataclasses.replace(case_u.balloon, lift_coefficient=overrides["balloon.lift_coefficient"][i]))
+                                    balloon=dataclasses.replace(case_u.balloon, inert_mass=overrides["balloon.inert_mass"][i]))
         summary = launchopt.simulate(point, method="rk4").summary()
         assert fast["max_height_m"][i] == pytest.approx(summary["max_height_m"], rel=1e-12, abs=1e-12)
         assert fast["final_distance_m"][i] == pytest.approx(summary["final"]["distance_m"], rel=1e-12, abs=1e-12)
@@ -154,3 +161,9 @@ def test_bench_command_without_scipy_says_how_to_get_it():
     code = "import sys; sys.modules['scipy'] = None; from launchopt.cli import main; sys.exit(main(['bench', '--quick']))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "launchopt[bench]" in result.stderr
+
+
+def test_bench_command_refuses_a_json_path_that_is_a_folder(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "launchopt", "bench", "--quick", "--json", str(tmp_path)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr and "is a folder" in result.stderr

@@ -124,13 +124,14 @@ def test_nlp_builder_reports_bad_values():
 
 
 def test_phase_intervals_come_in_steps_so_nearby_guesses_share_one_nlp():
-    # Each different interval split is a different built NLP; shared out in steps of n // 12 a sweep
-    # meets at most ~12 splits per plan shape instead of one per point. Counts must still sum to n,
-    # respect the minimum and follow the guess's phase durations.
+    # Each different interval split is a different built NLP; beyond the minimum per phase, intervals
+    # are shared out in steps of n // 12, so a sweep meets a few splits instead of one per point.
+    # Counts must still sum to n, respect the minimum and follow the guess's phase durations to
+    # within one step (5 intervals at n = 60).
     import numpy as np
 
     from launchopt.obstacles import ClearanceRequirement, Obstacle
-    from launchopt.ocp.phases import plan_phases
+    from launchopt.ocp.phases import _share_intervals, plan_phases
 
     clearance = ClearanceRequirement((Obstacle("powerline", 150.0, 0.0, 15.0),), 2.0)
     t = np.linspace(0.0, 60.0, 601)
@@ -138,11 +139,34 @@ def test_phase_intervals_come_in_steps_so_nearby_guesses_share_one_nlp():
     for speed in np.linspace(4.0, 8.0, 41):  # the line is crossed between 18.8 s and 37.5 s
         plan = plan_phases(clearance, t, speed * t, 60)
         assert sum(plan.intervals) == 60 and min(plan.intervals) >= 2
-        assert all(count % 5 == 0 for count in plan.intervals)
         crossing = 150.0 / speed
-        assert abs(plan.intervals[0] - 60 * crossing / 60.0) <= 2.5 + 1e-9  # nearest step of 5
+        assert abs(plan.intervals[0] - 60 * crossing / 60.0) <= 5.0
         splits.add(plan.intervals)
-    assert len(splits) <= 5  # one interval at a time would have given 19
+    assert len(splits) <= 5  # one interval at a time gives 19 here
+    # Short phases keep the minimum and do not take whole steps from the long one (review finding).
+    uneven = _share_intervals(np.array([95.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.01]), 60, 2)
+    assert list(uneven) == [48, 2, 2, 2, 2, 2, 2]  # all but the six minimums
+    # Too few steps to share among many phases: one interval at a time, as before (equal phases, equal counts).
+    assert list(_share_intervals(np.ones(12), 60, 2)) == [5] * 12
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        phases = int(rng.integers(1, 8))
+        n = int(rng.integers(2 * phases, 400))
+        durations = rng.exponential(1.0, phases) + 1e-3
+        counts = _share_intervals(durations, n, 2)
+        assert counts.sum() == n and counts.min() >= 2
+        if n // 12 > 1 and (n - 2 * phases) // (n // 12) >= 2 * phases:  # the stepped case
+            assert np.all(np.abs(counts - np.maximum(2, n * durations / durations.sum())) <= 2 * (n // 12))
     few = plan_phases(clearance, t, 6.0 * t, 7)  # fewer than 12 intervals: shared out one by one
     assert sum(few.intervals) == 7 and min(few.intervals) >= 2
 
+
+def test_stepped_shares_keep_a_long_phase_long():
+    # Three phases at 60 intervals (stepped): a 1-s phase keeps the minimum, the long ones split the rest.
+    import numpy as np
+
+    from launchopt.ocp.phases import _share_intervals
+
+    counts = _share_intervals(np.array([40.0, 1.0, 19.0]), 60, 2)
+    assert counts.sum() == 60 and counts[1] == 2
+    assert abs(counts[0] - 40.0) <= 5 and abs(counts[2] - 19.0) <= 5

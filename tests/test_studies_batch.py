@@ -118,9 +118,11 @@ def test_a_point_with_non_finite_samples_is_reported_and_its_neighbours_are_not_
     # sample must flag that point (status non_finite, success False) and leave the others as they were.
     from launchopt.studies import batch
 
-    overrides = {"wind.speed": [5.5, 6.0, 7.0]}  # all three lift off, so the batch holds all three
+    # All three lift off (so the batch holds all three); the first and the last touch down, so the
+    # contact bookkeeping runs beside the non-finite point.
+    overrides = {"balloon.inert_mass": [820.0, 800.0, 860.0]}
     clean = simulate_many(_scenario(case_u, AfterContact.STOP), overrides)
-    assert "no_liftoff" not in list(clean["status"])
+    assert list(clean["status"]) == ["ground_contact", "completed", "ground_contact"]
     original = batch._integrate
 
     def poisoned(*args, **kwargs):
@@ -132,5 +134,5 @@ def test_a_point_with_non_finite_samples_is_reported_and_its_neighbours_are_not_
     columns = simulate_many(_scenario(case_u, AfterContact.STOP), overrides)
     assert list(columns["status"]) == [clean["status"][0], "non_finite", clean["status"][2]]
     assert not columns["success"][1] and "non-finite" in columns["message"][1]
-    for name in ("max_height_m", "final_distance_m", "ground_contact_time_s"):
+    for name in ("max_height_m", "final_distance_m", "final_time_s", "ground_contact_time_s", "ground_contact_vertical_speed_m_s"):
         np.testing.assert_array_equal(columns[name][[0, 2]], clean[name][[0, 2]])

@@ -131,12 +131,25 @@ def _largest_remainder(share: np.ndarray, total: int, least: int) -> np.ndarray:
 
 
 def _share_intervals(durations: np.ndarray, n_intervals: int, min_intervals: int) -> np.ndarray:
-    """Intervals per phase in proportion to the durations, in steps of n_intervals // INTERVAL_QUANTA."""
+    """Intervals per phase in proportion to the durations, the part above the minimum in steps.
+
+    Every phase first gets ``min_intervals``; what the durations ask beyond
+    that is shared out in steps of ``n_intervals // INTERVAL_QUANTA`` (largest
+    remainder), and the intervals the steps leave over go to the longest
+    phase. A phase never gets a whole step it does not need: short phases
+    keep the minimum, and the long ones keep their share to within a step.
+    With fewer than two steps per phase to share, one interval at a time.
+    """
+    share = n_intervals * durations / durations.sum()
     step = max(1, n_intervals // INTERVAL_QUANTA)
-    units, least = n_intervals // step, -(-min_intervals // step)
-    if step == 1 or least * len(durations) > units:
-        return _largest_remainder(n_intervals * durations / durations.sum(), n_intervals, min_intervals)
-    counts = step * _largest_remainder(units * durations / durations.sum(), units, least)
+    if step == 1:
+        return _largest_remainder(share, n_intervals, min_intervals)
+    spare = n_intervals - min_intervals * len(durations)
+    extra = np.maximum(share - min_intervals, 0.0)
+    units = spare // step
+    if units < 2 * len(durations) or extra.sum() <= 0.0:  # too few steps to share among these phases
+        return _largest_remainder(share, n_intervals, min_intervals)
+    counts = min_intervals + step * _largest_remainder(units * extra / extra.sum(), units, 0)
     counts[int(np.argmax(durations))] += n_intervals - counts.sum()  # the intervals left over by the steps
     return counts
 

@@ -20,9 +20,10 @@ BENCHMARKS.md): interpreted, about 0.7-1 ms a point, nearly all of it the
 CasADi virtual machine running the RK4 steps. From :data:`AUTO_JIT_POINTS`
 points on (or with ``jit=True``) the one-launch grid is compiled to C
 (bit for bit the interpreted result) and mapped in one thread per CPU:
-about 60-110 us a point of arithmetic, plus about 45 us of Python and numpy
-per point (the validation of its parameter dataclasses and parameter vector,
-the contact search and the summaries, all but the validation vectorised).
+about 45-60 us a point of arithmetic with two threads (90-115 us with one),
+plus about 50 us of Python and numpy per point (the validation of its
+parameter dataclasses and parameter vector, the contact search and the
+summaries, all but the validation vectorised).
 The samples come back through ``Function.buffer`` straight into numpy, each
 state's samples of a point one contiguous row, and are summarised batch by
 batch while they are in cache.
@@ -114,6 +115,14 @@ def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
 #: on (when a C compiler is present): compiling costs about 1 s once per machine and grid (the
 #: library is cached on disk), the interpreted RK4 about 1 ms per point of case U.
 AUTO_JIT_POINTS = 1000
+
+
+def _cpus() -> int:
+    """CPUs this process may run on (its affinity), else the machine's count."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _use_jit(jit: bool | None, count: int) -> bool:
@@ -294,7 +303,7 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
         present. Without a compiler: the interpreted map, with a notice.
     threads : int, optional
         Threads of the compiled mapped call (``Function.map(..., "thread",
-        n)``); default the number of CPUs. Use 1 inside worker processes.
+        n)``); default the CPUs this process may use. Use 1 inside worker processes.
         The interpreted map runs in one thread (more were measured no faster).
 
     Returns
@@ -310,6 +319,12 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
         Unknown key, a key that changes the model or its grid, or values of unequal length.
     """
     method = Method.RK4 if method is None else Method.parse(method)
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size: expected a whole number >= 1, got {batch_size!r}")
+    if threads is None:
+        threads = _cpus()
+    elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads: expected a whole number >= 1, got {threads!r}")
     keys = [_check_key(scenario, path) for path in overrides]
     arrays = {key: np.atleast_1d(np.asarray(overrides[key], dtype=float)) for key in keys}
     count = max((a.size for a in arrays.values()), default=1)
@@ -333,12 +348,6 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
             except SolverError as exc:
                 _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
         return columns
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size: expected a whole number >= 1, got {batch_size!r}")
-    if threads is None:
-        threads = os.cpu_count() or 1
-    elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-        raise ValueError(f"threads: expected a whole number >= 1, got {threads!r}")
     compile_grid = _use_jit(jit, len(scenarios))
     # The interpreted map gains little from threads (measured 1.08x with 2), the compiled one ~1.3-1.9x.
     _simulate_vectorised(scenario, scenarios, method, batch_size, compile_grid, threads if compile_grid else 1, columns)
