@@ -286,4 +286,10 @@ def test_parallel_runs_get_smaller_chunks_so_no_worker_idles_long_at_the_end():
 
     assert default_chunk_size(992, 1) == 64 and default_chunk_size(200, 1) == 50  # serial: about four chunks, at most 64
     assert default_chunk_size(992, 2) == 31  # 16 per worker
+    from launchopt.studies.runner import chunk_sizes
+
+    guided = chunk_sizes(992, 2)
+    assert sum(guided) == 992 and max(guided) <= 64 and guided[-1] == 1  # shrinking to single points at the end
+    assert all(a >= b for a, b in zip(guided, guided[1:]))
+    assert chunk_sizes(992, 1) == [64] * 15 + [32] and chunk_sizes(10, 2, chunk_size=4) == [4, 4, 2] and chunk_sizes(0, 2) == []
     assert default_chunk_size(10**6, 2) == 64 and default_chunk_size(3, 2) == 1

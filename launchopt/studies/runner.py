@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import collections
 import datetime
+import itertools
 import math
 import os
 import shutil
@@ -40,7 +41,7 @@ from .results import (
 )
 from .spec import Study, StudyKind
 
-__all__ = ["StudyReport", "run_study", "default_chunk_size"]
+__all__ = ["StudyReport", "run_study", "default_chunk_size", "chunk_sizes"]
 
 _MAX_CHUNK = 64
 
@@ -72,14 +73,29 @@ class StudyReport:
 
 
 def default_chunk_size(points: int, workers: int) -> int:
-    """About four chunks per worker (serial) or sixteen (parallel), at most 64 points each.
-
-    A results write per chunk at most. In parallel, the last chunks decide
-    when the run ends: with four chunks of 62 points per worker (992 points,
-    2 workers, ~70 ms a point) one worker idled for up to 4 s at the end.
-    """
+    """About four chunks per worker (serial) or sixteen (parallel), at most 64 points each."""
     per_worker = 4 if workers <= 1 else 16
     return max(1, min(_MAX_CHUNK, math.ceil(points / (per_worker * max(1, workers)))))
+
+
+def chunk_sizes(points: int, workers: int, chunk_size: int | None = None) -> list[int]:
+    """Sizes of the consecutive chunks of ``points`` points (a results write per chunk at most).
+
+    Given ``chunk_size``, or in one process: equal chunks (:func:`default_chunk_size`).
+    In parallel, guided: each chunk takes a quarter of the remaining points'
+    share per worker (at most 64, at least 1), so the chunks shrink towards
+    the end and no worker idles long while another finishes a big last one
+    (four chunks of 62 points per worker had left one idle for up to 4 s).
+    """
+    if chunk_size or workers <= 1:
+        size = chunk_size or default_chunk_size(points, workers)
+        return [min(size, points - k) for k in range(0, points, size)]
+    sizes, left = [], points
+    while left > 0:
+        size = max(1, min(_MAX_CHUNK, math.ceil(left / (4 * workers))))
+        sizes.append(size)
+        left -= size
+    return sizes
 
 
 class _Progress:
@@ -233,15 +249,17 @@ def run_study(
     reused = len(rows)
     missing = [i for i in range(len(study)) if i not in rows]
     chosen = _choose_executor(executor, workers, len(missing), chunk_size)
-    size = chunk_size or default_chunk_size(len(missing), chosen.workers)
+    sizes = chunk_sizes(len(missing), chosen.workers, chunk_size)
+    size = max(sizes, default=0)
     events = (study.event,) if study.event else tuple(study.task.events)
     point_base = study.point_base()
+    starts = [0, *itertools.accumulate(sizes)]
     jobs = [
-        ChunkJob(study.task.target, study.options, point_base, events, study.source, tuple((i, study.points[i]) for i in missing[k : k + size]))
-        for k in range(0, len(missing), size)
+        ChunkJob(study.task.target, study.options, point_base, events, study.source, tuple((i, study.points[i]) for i in missing[a:b]))
+        for a, b in zip(starts[:-1], starts[1:])
     ]
     input_keys = [key.path for key in study.keys]
-    run = {"started": started, "executor": chosen.name, "workers": chosen.workers, "chunk_size": size, "reused": reused}
+    run = {"started": started, "executor": chosen.name, "workers": chosen.workers, "chunk_size": size, "chunks": len(sizes), "reused": reused}
     record: dict[str, Any] = {"study": study.describe(), "status": "running", "versions": package_versions(), "runs": runs + [run]}
 
     def save(status: str) -> None:
