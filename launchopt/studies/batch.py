@@ -112,8 +112,9 @@ def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
 
 
 #: Without ``jit`` and ``LAUNCHOPT_JIT``, simulate_many compiles its grid from this many points
-#: on (when a C compiler is present): compiling costs about 1 s once per machine and grid (the
-#: library is cached on disk), the interpreted RK4 about 1 ms per point of case U.
+#: on (when a C compiler is present): compiling costs 0.2-1 s once per machine and grid (0.2 s
+#: measured for case U's 600 steps; the library is cached on disk), the interpreted RK4 about
+#: 0.6-1 ms per point of case U, so compiling pays from a few hundred points.
 AUTO_JIT_POINTS = 1000
 
 
