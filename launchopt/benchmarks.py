@@ -188,7 +188,8 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
             y0 = [0.0, scenario.wind.speed, 0.0, 0.0]
             peer_finals.append(solve_ivp(numpy_peer_rhs(point), (0.0, duration), y0, method="RK45", rtol=1e-8, atol=1e-10).y[:, -1])
 
-    from launchopt.studies.batch import _cpus, _sample_grid, _use_jit
+    from launchopt.studies.batch import _sample_grid, _use_jit
+    from launchopt.studies.execute import available_cpus
 
     out: dict = {}
     compiles = compiler_available()
@@ -228,7 +229,7 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
         "compiled": default_compiles,
         "compile_s": compile_s,
         "compiler": compiles,
-        "threads": _cpus() if default_compiles else 1,
+        "threads": available_cpus() if default_compiles else 1,
         "peer_s_scaled": peer_scaled,
         "peer_subset": peer_subset,
         "ours_s": medians["default"],
@@ -426,7 +427,7 @@ def machine() -> dict:
         "python": sys.version.split()[0],
         "platform": platform.platform(),
         "processor": platform.processor() or platform.machine(),
-        "cpus": __import__("os").cpu_count(),
+        "cpus": os.cpu_count(),
         "numpy": np.__version__,
         "scipy": scipy.__version__,
         "casadi": casadi.__version__,

@@ -34,7 +34,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import os
 from typing import Any, Mapping
 
 import casadi as ca
@@ -47,6 +46,7 @@ from ..scenario import SCHEMA
 from ..compiled import compiled, compiler_available, evaluate, jit_setting
 from ..simulate import interpreted_grid, simulate, step_function
 from ..trajectory import quadratic_peak
+from .execute import available_cpus
 from .keys import KeyKind, resolve_key
 from .results import flatten
 
@@ -116,14 +116,6 @@ def _with(scenario: Scenario, values: Mapping[str, float]) -> Scenario:
 #: measured for case U's 600 steps; the library is cached on disk), the interpreted RK4 about
 #: 0.6-1 ms per point of case U, so compiling pays from a few hundred points.
 AUTO_JIT_POINTS = 1000
-
-
-def _cpus() -> int:
-    """CPUs this process may run on (its affinity), else the machine's count."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return os.cpu_count() or 1
 
 
 def _use_jit(jit: bool | None, count: int) -> bool:
@@ -323,7 +315,7 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size: expected a whole number >= 1, got {batch_size!r}")
     if threads is None:
-        threads = _cpus()
+        threads = available_cpus()
     elif isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ValueError(f"threads: expected a whole number >= 1, got {threads!r}")
     keys = [_check_key(scenario, path) for path in overrides]

@@ -27,7 +27,15 @@ from .tasks import EVENTS, load_task
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
-__all__ = ["ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
+__all__ = ["available_cpus", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity), else the machine's count."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
 
 
 class ExecutionError(LaunchoptError, RuntimeError):

@@ -16,7 +16,6 @@ import collections
 import datetime
 import itertools
 import math
-import os
 import shutil
 import sys
 import time
@@ -25,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from ..output import OutputExistsError
-from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor
+from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, available_cpus
 from .quantity import EventEstimate, estimate_event
 from .results import (
     RESULTS_NAME,
@@ -168,7 +167,7 @@ def _choose_executor(executor: Executor | None, workers: int | None, missing: in
     if executor is not None:
         return executor
     if workers is None:
-        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        workers = available_cpus()
     size = chunk_size or default_chunk_size(missing, workers)
     if workers <= 1 or missing <= size:
         return SerialExecutor()
