@@ -8,6 +8,7 @@ naming the field, so the YAML layer can map the field back to a key path.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from enum import Enum
@@ -17,6 +18,9 @@ from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
 from .errors import ParameterError
 from .obstacles import ClearanceRequirement, Obstacle
 from .settings import OptimizeSettings
+from .contact import damping_ratio_for_restitution
+
+_damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
 
 __all__ = [
     "Balloon",
@@ -304,25 +308,33 @@ class AfterContact(str, Enum):
 
 @dataclass(frozen=True)
 class Ground:
-    """Penalty ground model: below z = 0 a spring-damper pushes the basket up.
+    """Penalty ground model: below z = 0 a clipped spring-damper pushes the basket up.
 
     Per unit inertial mass the ground acceleration is max(0, -omega^2 z - 2 zeta omega v_z),
     omega = 2 pi natural_frequency, and basket friction decelerates the ground speed by
-    friction_coefficient times it. The default (2 Hz, zeta 0.7) sinks a few millimetres
-    and rebounds with a restitution coefficient of about 0.05.
+    friction_coefficient times it. The damping ratio zeta is derived from the stated
+    ``restitution`` for the clipped law (:mod:`launchopt.contact`): the default 0.05 needs
+    zeta = 1.945 (the unclipped textbook formula would give 0.7, which the clipped law
+    turns into a restitution of 0.21). At 2 Hz the basket sinks a few centimetres per m/s
+    of impact speed.
     """
 
     after_contact: AfterContact = AfterContact.CONTINUE
     natural_frequency: float = 2.0  #: [Hz]
-    damping_ratio: float = 0.7  #: [-]
+    restitution: float = 0.05  #: Rebound / impact speed of the contact law alone. [-]
     friction_coefficient: float = 0.5  #: [-]
 
     def __post_init__(self):
         if not isinstance(self.after_contact, AfterContact):
             raise ParameterError("after_contact", f"expected one of continue, stop, got {self.after_contact!r}")
         _check("natural_frequency", self.natural_frequency, 0.1, 20.0, "Hz")
-        _check("damping_ratio", self.damping_ratio, 0.0, 5.0)
+        _check("restitution", self.restitution, 0.001, 0.9)
         _check("friction_coefficient", self.friction_coefficient, 0.0, 2.0)
+
+    @property
+    def damping_ratio(self) -> float:
+        """zeta of the clipped spring-damper that rebounds with ``restitution``. [-]"""
+        return _damping_ratio(self.restitution)
 
 
 @dataclass(frozen=True)

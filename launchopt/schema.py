@@ -91,7 +91,7 @@ SCHEMA: dict[str, Any] = {
     "ground": {
         "after_contact": Key(choices=tuple(a.value for a in AfterContact)),
         "natural_frequency": _q("Hz"),
-        "damping_ratio": _q(""),
+        "restitution": _q(""),
         "friction_coefficient": _q(""),
     },
     "launch": {

@@ -23,50 +23,19 @@ import numpy as np
 from .analysis import closed_forms
 from .compiled import compiled, evaluate
 from .errors import SolverError
+from .integrate import contact_substeps, fixed_step
 from .model import Model, ModelOptions, build_model, model_options
 from .params import AfterContact, Method, Scenario, ThermalModel
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
-__all__ = ["simulate", "integrate", "step_function", "grid_function", "interpreted_grid"]
+__all__ = ["simulate", "integrate", "step_function", "grid_function", "interpreted_grid", "ground_substeps"]
 
 _EVENT_TIME_TOLERANCE = 1e-9  # [s]
 
 
-def _fixed_step(model: Model, method: Method, zeros: tuple[int, ...] = ()) -> ca.Function:
-    """One explicit step x_{k+1} = Phi(x_k, u, p, h) of Euler, midpoint RK2 or RK4.
-
-    ``zeros``: entries of ``p`` taken as the constant 0 (the step ignores
-    their values). The caller guarantees they are 0; the terms they multiply
-    fold away (case U: its five distortion coefficients, 234 -> 159
-    instructions; with also the heat-loss, emissivity, burner-power and
-    wind-offset entries that are 0 there, 147), and for finite values the rest is the same
-    arithmetic, so the same result bit for bit.
-    """
-    x = ca.SX.sym("x", model.n_states)
-    u = ca.SX.sym("u", model.n_controls)
-    p = ca.SX.sym("p", model.n_parameters)
-    h = ca.SX.sym("h")
-    used = ca.vertcat(*[ca.SX(0.0) if i in zeros else p[i] for i in range(model.n_parameters)]) if zeros else p
-
-    def f(state):
-        return model.rhs(state, u, used)
-
-    k1 = f(x)
-    if method is Method.EULER:
-        x_next = x + h * k1
-    elif method is Method.RK2:  # midpoint rule: slope at the half step, applied from the start
-        x_next = x + h * f(x + 0.5 * h * k1)
-    elif method is Method.RK4:
-        k2 = f(x + 0.5 * h * k1)
-        k3 = f(x + 0.5 * h * k2)
-        k4 = f(x + h * k3)
-        x_next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    else:  # pragma: no cover - guarded by the callers
-        raise ValueError(f"not a fixed-step method: {method}")
-    # The stages repeat the parameter-only terms of the rhs (densities, areas, weights): common
-    # subexpression elimination computes them once per step (RK4: 281 -> 234 instructions for case U,
-    # the same operations on the same values, so the same result bit for bit).
-    return ca.Function(f"{method.value}_step", [x, u, p, h], [ca.cse(x_next)], ["x0", "u", "p", "h"], ["xf"])
+def _fixed_step(model: Model, method: Method, zeros: tuple[int, ...] = (), substeps: int = 1) -> ca.Function:
+    """One explicit step of Euler, midpoint RK2 or RK4 (:func:`launchopt.integrate.fixed_step`)."""
+    return fixed_step(model, method, zeros, substeps)
 
 
 def _cvodes_dae(options: ModelOptions) -> dict:
@@ -98,11 +67,14 @@ def _cvodes_grid(options: ModelOptions, n_steps: int, rtol: float, atol: float) 
 
 
 def integrate(options: ModelOptions, method: Method, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,
-              rtol: float = 1e-9, atol: float = 1e-9) -> np.ndarray:
-    """States after each step of length h: n_steps x n_states, for controls n_controls x n_steps."""
+              rtol: float = 1e-9, atol: float = 1e-9, substeps: int = 1) -> np.ndarray:
+    """States after each step of length h: n_steps x n_states, for controls n_controls x n_steps.
+
+    ``substeps``: sub-steps of a fixed step that touches the ground (:func:`ground_substeps`).
+    """
     n_steps = controls.shape[1]
     if method is not Method.CVODES:
-        return evaluate(grid_function(options, method, n_steps), x0, controls, p, h)[0].T
+        return evaluate(grid_function(options, method, n_steps, substeps), x0, controls, p, h)[0].T
     changes = np.nonzero(np.any(np.diff(controls, axis=1) != 0.0, axis=0))[0] + 1
     switches = [0, *changes.tolist(), n_steps]
     pieces, state = [], np.asarray(x0, dtype=float)
@@ -114,10 +86,10 @@ def integrate(options: ModelOptions, method: Method, x0: np.ndarray, controls: n
 
 
 @functools.lru_cache(maxsize=64)
-def interpreted_grid(options: ModelOptions, method: Method, n_steps: int) -> ca.Function:
+def interpreted_grid(options: ModelOptions, method: Method, n_steps: int, substeps: int = 1) -> ca.Function:
     """The fixed-step grid ``(x0, U, p, h) -> X`` as a CasADi Function, never compiled (see :func:`grid_function`)."""
     model = build_model(options)
-    one_step = _fixed_step(model, method).mapaccum(n_steps)
+    one_step = _fixed_step(model, method, substeps=substeps).mapaccum(n_steps)
     x0 = ca.MX.sym("x0", model.n_states)
     controls = ca.MX.sym("U", model.n_controls, n_steps)
     p = ca.MX.sym("p", model.n_parameters)
@@ -127,7 +99,7 @@ def interpreted_grid(options: ModelOptions, method: Method, n_steps: int) -> ca.
 
 
 @functools.lru_cache(maxsize=64)
-def grid_function(options: ModelOptions, method: Method, n_steps: int) -> ca.Function:
+def grid_function(options: ModelOptions, method: Method, n_steps: int, substeps: int = 1) -> ca.Function:
     """Built fixed-step Function ``(x0, U, p, h) -> X``: states after each of ``n_steps`` steps.
 
     ``U`` is n_controls x n_steps (control held over each step), ``X`` is
@@ -139,15 +111,22 @@ def grid_function(options: ModelOptions, method: Method, n_steps: int) -> ca.Fun
     virtual machine for case U; the same operations, equal to the interpreted
     grid to 1e-12 relative (tests/test_compiled.py; measured bit for bit).
     """
-    return compiled(interpreted_grid(options, method, n_steps))
+    return compiled(interpreted_grid(options, method, n_steps, substeps))
 
 
 @functools.lru_cache(maxsize=16)
-def step_function(options: ModelOptions, method: Method, rtol: float = 1e-9, atol: float = 1e-9) -> ca.Function:
+def step_function(options: ModelOptions, method: Method, rtol: float = 1e-9, atol: float = 1e-9, substeps: int = 1) -> ca.Function:
     """Built Function ``(x0, u, p, h) -> xf``: one step of variable length h."""
     if method is Method.CVODES:
         return _cvodes_grid(options, 1, rtol, atol)
-    return _fixed_step(build_model(options), method)
+    return _fixed_step(build_model(options), method, substeps=substeps)
+
+
+def ground_substeps(options: ModelOptions, method: Method, step: float, grounds) -> int:
+    """Sub-steps of a fixed step through ground contact, for the stiffest of ``grounds``; 1 without the ground model."""
+    if method is Method.CVODES or not options.ground:
+        return 1
+    return max(contact_substeps(step, g.natural_frequency, g.damping_ratio) for g in grounds)
 
 
 def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray, p: np.ndarray, h: float, z_index: int):
@@ -287,7 +266,8 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
         return finish(t[:1], x0[None, :], control_samples[:1], SimulationStatus.NO_LIFTOFF, no_liftoff)
 
     try:
-        states = np.vstack([x0, integrate(options, method, x0, controls, p, h, settings.rtol, settings.atol)])
+        substeps = ground_substeps(options, method, h, [scenario.ground])
+        states = np.vstack([x0, integrate(options, method, x0, controls, p, h, settings.rtol, settings.atol, substeps)])
     except RuntimeError as exc:
         reason = next((line for line in str(exc).splitlines() if "returned" in line), str(exc).splitlines()[-1])
         raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {reason.strip()}", status="integrator_error") from exc
@@ -304,7 +284,7 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
         return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")
     if not continues:
         steps_with_contact = steps_with_contact[:1]
-    stepper = step_function(options, method, settings.rtol, settings.atol)
+    stepper = step_function(options, method, settings.rtol, settings.atol, substeps)
     contacts, contact_states = [], []
     for k in steps_with_contact:  # contact in (t[k], t[k+1]]
         tau, state_c = _locate_contact(stepper, states[k], controls[:, k], p, h, z_index)

@@ -130,9 +130,9 @@ def test_parameter_matrix_equals_each_points_parameter_vector(case_u):
     model = build_model(model_options(case_u))
     rng = np.random.default_rng(7)
     keys = ["balloon.envelope_volume", "site.pressure", "wind.height_offset", "thermal.heat_loss_coefficient",
-            "distortion.heat_loss_per_slip", "ground.damping_ratio"]
+            "distortion.heat_loss_per_slip", "ground.restitution"]
     base = [case_u.balloon.envelope_volume, case_u.site.pressure, 0.5, case_u.thermal.heat_loss_coefficient, 0.001,
-            case_u.ground.damping_ratio]
+            case_u.ground.restitution]
     for changed in ([0], [1, 2], [3], [0, 3], [4, 5], list(range(len(keys)))):
         chosen = [keys[k] for k in changed]
         points = Points(case_u, chosen)

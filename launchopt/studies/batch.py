@@ -50,7 +50,7 @@ from ..model import build_model, model_options
 from ..params import AfterContact, Method, Scenario, ThermalModel
 from ..scenario import SCHEMA
 from ..compiled import compiled, compiler_available, evaluate, jit_setting
-from ..simulate import _fixed_step, simulate, step_function
+from ..simulate import _fixed_step, ground_substeps, simulate, step_function
 from ..trajectory import quadratic_peak
 from .execute import available_cpus
 from .keys import KeyKind, resolve_key
@@ -112,7 +112,8 @@ PACK = 4
 
 
 @functools.lru_cache(maxsize=16)
-def _sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[int, ...] = (), pack: int = 1) -> ca.Function:
+def _sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[int, ...] = (), pack: int = 1,
+                 substeps: int = 1) -> ca.Function:
     """``(x0, U, p, h) -> S``: the samples of ``pack`` launches, S = [vec(x0), X]^T ((n_steps + 1) x (n_states pack)).
 
     ``x0`` is n_states x pack and ``p`` n_parameters x pack (a launch a
@@ -124,9 +125,10 @@ def _sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[
     pack; cached on disk).
     """
     model = build_model(options)
-    step = _fixed_step(model, method, zeros)
-    x, u = ca.SX.sym("x", model.n_states, pack), ca.SX.sym("u", model.n_controls)
-    p, h = ca.SX.sym("p", model.n_parameters, pack), ca.SX.sym("h")
+    step = _fixed_step(model, method, zeros, substeps)
+    sym = ca.SX if substeps <= 1 else ca.MX  # the contact step's short-circuit branch is an MX node
+    x, u = sym.sym("x", model.n_states, pack), sym.sym("u", model.n_controls)
+    p, h = sym.sym("p", model.n_parameters, pack), sym.sym("h")
     packed = ca.Function(f"{step.name()}_x{pack}", [x, u, p, h], [ca.horzcat(*[step(x[:, j], u, p[:, j], h) for j in range(pack)])])
     x0, controls = ca.MX.sym("x0", model.n_states, pack), ca.MX.sym("U", model.n_controls, n_steps)
     p0, h0 = ca.MX.sym("p", model.n_parameters, pack), ca.MX.sym("h")
@@ -138,7 +140,7 @@ def _sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[
 
 @functools.lru_cache(maxsize=32)
 def _mapped_grid(options, method: Method, n_steps: int, packs: int, jit: bool, threads: int, zeros: tuple[int, ...] = (),
-                 pack: int = 1) -> ca.Function:
+                 pack: int = 1, substeps: int = 1) -> ca.Function:
     """:func:`_sample_grid` mapped over ``packs`` packs, in ``threads`` threads.
 
     Every input is the map's own (U and h repeated per pack), so
@@ -146,7 +148,7 @@ def _mapped_grid(options, method: Method, n_steps: int, packs: int, jit: bool, t
     wrapper's copies (measured: a wrapper's broadcast and copies cost a third
     of the compiled arithmetic).
     """
-    grid = _sample_grid(options, method, n_steps, jit, zeros, pack)
+    grid = _sample_grid(options, method, n_steps, jit, zeros, pack, substeps)
     return grid.map(packs, "thread", threads) if threads > 1 else grid.map(packs)
 
 
@@ -168,9 +170,9 @@ def _integrate(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarr
 
 
 @functools.lru_cache(maxsize=16)
-def _stepper(options, method: Method, jit: bool) -> ca.Function:
+def _stepper(options, method: Method, jit: bool, substeps: int = 1) -> ca.Function:
     """The variable-length step of the contact search (compiled with ``jit``: the same arithmetic)."""
-    step = step_function(options, method)
+    step = step_function(options, method, substeps=substeps)
     return compiled(step, enable=True) if jit else step
 
 
@@ -380,6 +382,12 @@ class _Work:
     limits: np.ndarray
 
 
+@dataclasses.dataclass(frozen=True)
+class _GroundModes:
+    natural_frequency: float
+    damping_ratio: float
+
+
 class _Plan:
     """What every batch of one simulate_many call shares: the grid, controls, models and folded zeros."""
 
@@ -435,11 +443,20 @@ class _Plan:
     def grid(self, work: _Work) -> tuple[ca.Function, int]:
         """The mapped grid for the work's points and its number of packs (built, and compiled, here)."""
         packs = -(-work.indices.size // PACK)
-        grid = _mapped_grid(work.options, self.method, self.n_steps, packs, self.jit, min(self.threads, packs), self.zeros, PACK)
+        grid = _mapped_grid(work.options, self.method, self.n_steps, packs, self.jit, min(self.threads, packs), self.zeros, PACK,
+                            self.substeps(work))
         return grid, packs
 
+    def substeps(self, work: _Work) -> int:
+        """Sub-steps through ground contact for the stiffest ground of the work's points (simulate's rule)."""
+        if "ground" not in self.changed:
+            return ground_substeps(work.options, self.method, self.h, [self.base.ground])
+        frequency = work.p[:, work.model.parameter_index("ground_frequency")]
+        damping = work.p[:, work.model.parameter_index("ground_damping_ratio")]
+        return ground_substeps(work.options, self.method, self.h, [_GroundModes(f, z) for f, z in zip(frequency, damping)])
+
     def finish(self, work: _Work, states: np.ndarray, columns: dict) -> None:
-        stepper = _stepper(work.options, self.method, self.jit)
+        stepper = _stepper(work.options, self.method, self.jit, self.substeps(work))
         _finish_group(self.base, work.indices, states, work.held, self.t, self.controls, work.p, self.h, work.limits, stepper, work.model,
                       columns)
 
