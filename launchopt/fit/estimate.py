@@ -30,7 +30,8 @@ from ..params import AfterContact, Method, Scenario
 from .measurements import CHANNEL_STATES, CHANNEL_UNITS, Channel, Measurements
 from .parameters import DEFAULT_FREE, ESTIMABLE, FreeParameter, nominal_value, parse_free, scenario_with
 from .problem import FitProblem, RawSolution, ShootingSettings
-from .statistics import Analysis, ErrorModel, analyse, error_correlation, lag1_autocorrelation, whitening_matrix
+from .statistics import Analysis, ErrorModel, analyse, lag1_autocorrelation
+from .whitening import Whitening, gauss_markov_whitening, white_whitening
 
 __all__ = ["FitSettings", "FitResult", "fit_measurements", "DEFAULT_SIGMA", "fit_problem_for", "error_models"]
 
@@ -139,7 +140,7 @@ def fit_problem_for(scenario: Scenario, measurements: Measurements, free=DEFAULT
     items = parse_free(free) if isinstance(free, str) else tuple(f if isinstance(f, FreeParameter) else FreeParameter(str(f)) for f in free)
     channels = measurements.channels
     return FitProblem(scenario, measurements.time, channels, _with_offsets(items, measurements, settings), settings.shooting,
-                      _shapes(measurements, channels, settings))
+                      _whitenings(measurements, channels, settings))
 
 
 def error_models(measurements: Measurements, channels, settings: FitSettings) -> dict[Channel, ErrorModel]:
@@ -156,17 +157,17 @@ def error_models(measurements: Measurements, channels, settings: FitSettings) ->
     return out
 
 
-def _shapes(measurements: Measurements, channels, settings: FitSettings) -> dict[Channel, np.ndarray]:
-    """Whitening shape of each channel (unit standard deviation) for its error model."""
+def _whitenings(measurements: Measurements, channels, settings: FitSettings) -> dict[Channel, Whitening]:
+    """Whitening of each channel (unit standard deviation) for its error model: O(N) filters, no N x N matrix."""
     models = error_models(measurements, channels, settings)
-    correlation = None
-    if ErrorModel.GAUSS_MARKOV in models.values():
-        correlation = error_correlation(measurements.time, settings.drift_share, settings.correlation_time)
-    return {
-        channel: whitening_matrix(measurements.time, np.isfinite(measurements.values(channel)), 1.0,
-                                  correlation if models[channel] is ErrorModel.GAUSS_MARKOV else None)
-        for channel in channels
-    }
+    out = {}
+    for channel in channels:
+        finite = np.isfinite(measurements.values(channel))
+        if models[channel] is ErrorModel.GAUSS_MARKOV:
+            out[channel] = gauss_markov_whitening(measurements.time, finite, 1.0, settings.drift_share, settings.correlation_time)
+        else:
+            out[channel] = white_whitening(finite)
+    return out
 
 
 def _reweighted_sigma(problem: FitProblem, raw: RawSolution, scenario, measurements, sigma) -> dict | None:

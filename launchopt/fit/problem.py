@@ -8,8 +8,9 @@ decision variables are the free parameters (scaled, ``value = nominal +
 typical * w``) and the states at the nodes after the first; the state at
 release is a function of the parameters (slip u0 = w(z0) - v_x0). Equality
 constraints join the intervals; the objective is half the sum of squared
-lifted residuals e, constrained to the whitened residuals ``W (measured - model)`` (W = I / sigma for white errors,
-the inverse Cholesky factor of the error covariance otherwise).
+lifted residuals e, constrained to the whitened residuals ``W (measured - model)`` (W = I / sigma for white errors;
+for drifting GNSS errors the innovations filter of :mod:`launchopt.fit.whitening`, written as sparse
+equality constraints on lifted filter states, so that nothing in the NLP is N x N).
 
 Everything a fit changes without changing the structure (nominal
 parameters, data, weights, burner fractions, bounds) is an NLP parameter or
@@ -29,6 +30,7 @@ from ..model import build_model, model_options
 from ..params import Scenario
 from .measurements import CHANNEL_STATES, Channel, Measurements
 from .parameters import FreeParameter, nominal_value, resolve_free
+from .whitening import Whitening, white_whitening
 from ..ocp.nlp import IPOPT_LINEAR_SOLVER
 
 __all__ = ["ShootingSettings", "FitProblem", "RawSolution", "node_grid", "IPOPT_QUIET"]
@@ -68,11 +70,9 @@ def node_grid(times: np.ndarray, node_spacing: float) -> tuple[np.ndarray, np.nd
     return nodes, np.searchsorted(nodes, times)
 
 
-def _constant(matrix: np.ndarray) -> ca.DM:
-    """A numeric matrix as a CasADi constant, diagonal when it is (white errors stay sparse)."""
-    if np.count_nonzero(matrix - np.diag(np.diag(matrix))) == 0:
-        return ca.DM(ca.Sparsity.diag(matrix.shape[0]), np.diag(matrix))
-    return ca.DM(matrix)
+def _shifted(vector: ca.MX) -> ca.MX:
+    """(0, v_0, ..., v_(n-2)): the previous sample's value of each sample."""
+    return ca.vertcat(ca.MX(1, 1), vector[:-1]) if vector.numel() > 1 else ca.MX(1, 1)
 
 
 @dataclass(frozen=True)
@@ -103,21 +103,26 @@ class FitProblem:
     free : sequence of FreeParameter or str
         Parameters to estimate.
     settings : ShootingSettings
-    shapes : dict, optional
-        Per channel, the constant n x n matrix S with S R S^T = I for the
-        correlation matrix R of the channel's errors, zero in the rows and
-        columns of samples not measured (default: identity, white errors,
-        every sample measured). The whitening is S / sigma.
+    whitenings : dict, optional
+        Per channel, the :class:`~launchopt.fit.whitening.Whitening` of its
+        errors at unit standard deviation (it also says which samples are
+        measured); default: white errors, every sample measured. The
+        whitening is that filter / sigma.
     """
 
-    def __init__(self, scenario: Scenario, times, channels, free, settings: ShootingSettings = ShootingSettings(), shapes: dict | None = None):
+    def __init__(self, scenario: Scenario, times, channels, free, settings: ShootingSettings = ShootingSettings(),
+                 whitenings: dict | None = None):
         self.settings = settings
         self.model = build_model(model_options(scenario, smooth_abs=settings.smooth_abs))
         self.free: tuple[FreeParameter, ...] = resolve_free(free, scenario, self.model.parameter_names)
         self.channels = tuple(Channel(c) for c in channels)
         self.times = np.asarray(times, dtype=float)
-        shapes = shapes or {}
-        self.shapes = {c: np.asarray(shapes[c], dtype=float) if c in shapes else np.eye(self.times.size) for c in self.channels}
+        whitenings = whitenings or {}
+        self.whitenings: dict[Channel, Whitening] = {c: whitenings.get(c) or white_whitening(np.ones(self.times.size, dtype=bool))
+                                                     for c in self.channels}
+        for channel, whitening in self.whitenings.items():
+            if whitening.size != self.times.size:
+                raise ValueError(f"{channel.value}: expected a whitening of {self.times.size} samples, got {whitening.size}")
         self.node_times, self.sample_nodes = node_grid(self.times, settings.node_spacing)
         self.steps = np.diff(self.node_times)
         self.substeps = max(1, math.ceil(float(self.steps.max()) / settings.max_step - 1e-9))
@@ -155,13 +160,31 @@ class FitProblem:
                    Channel.ENVELOPE_TEMPERATURE: 0.0}
         return p, x0, offsets
 
-    def _residuals(self, states, offsets, data, weights):
-        """Whitened residuals weight_c S_c (measured - model), channel after channel (S_c: constant shape)."""
+    def _weighted(self, states, offsets, data, weights) -> list:
+        """Per channel, the weighted residuals weight_c (measured - model) at every sample (a column, not yet whitened)."""
         columns = []
         for c, channel in enumerate(self.channels):
             predicted = states[self.model.state_index(CHANNEL_STATES[channel]), list(self.sample_nodes)] + offsets[channel]
-            columns.append(weights[c] * ca.mtimes(_constant(self.shapes[channel]), (data[c, :] - predicted).T))
-        return ca.vertcat(*columns)
+            columns.append(weights[c] * (data[c, :] - predicted).T)
+        return columns
+
+    def _whitened(self, weighted: list, filters: dict) -> tuple[ca.MX, ca.MX]:
+        """Whitened residuals of the weighted ones, and the filter equations (zero at the filtered drift ``filters``).
+
+        e = scale (y - carry m_prev), and m = carry m_prev + gain (y - carry m_prev): the innovations
+        filter as sparse, linear equations in y and the lifted filter states m (one per sample).
+        """
+        whitened, equations = [], []
+        for channel, y in zip(self.channels, weighted):
+            whitening = self.whitenings[channel]
+            if channel not in filters:
+                whitened.append(ca.DM(whitening.scale) * y)
+                continue
+            means = filters[channel]
+            innovation = y - ca.DM(whitening.carry) * _shifted(means)
+            whitened.append(ca.DM(whitening.scale) * innovation)
+            equations.append(means - ca.DM(whitening.carry) * _shifted(means) - ca.DM(whitening.gain) * innovation)
+        return ca.vertcat(*whitened), ca.vertcat(*equations) if equations else ca.MX(0, 1)
 
     def _build(self) -> None:
         m, n_free, n_nodes = self.model, len(self.free), self.node_times.size
@@ -179,24 +202,30 @@ class FitProblem:
         h = ca.DM(self.steps).T
         ends = interval.map(n_int)(states[:, :-1], controls, ca.repmat(p, 1, n_int), h)
         gaps = (ends - states[:, 1:]) / ca.repmat(scale, 1, n_int)
-        # Lifted residuals e = W (measured - model): linear in the variables, so the Hessian of the
-        # Lagrangian is the identity on e plus the shooting constraints' (a dense W stays out of it).
-        residual = self._residuals(states, offsets, data, weights)
+        # Lifted residuals e = W (measured - model) and lifted filter states: all linear in the
+        # variables, so the Hessian of the Lagrangian is the identity on e plus the shooting
+        # constraints', and every constraint row touches O(1) variables (nothing N x N).
+        weighted = self._weighted(states, offsets, data, weights)
+        drifting = [c for c in self.channels if self.whitenings[c].drifting]
+        means = ca.MX.sym("m", n_samples * len(drifting))
+        filters = dict(zip(drifting, ca.vertsplit(means, n_samples))) if drifting else {}
+        residual, equations = self._whitened(weighted, filters)
         lifted = ca.MX.sym("e", residual.numel())
-        nlp = {"x": ca.vertcat(w, ca.vec(nodes), lifted), "p": ca.vertcat(*[ca.vec(v) for v in params]),
-               "f": 0.5 * ca.sumsqr(lifted), "g": ca.vertcat(ca.vec(gaps), lifted - residual)}
+        nlp = {"x": ca.vertcat(w, ca.vec(nodes), lifted, means), "p": ca.vertcat(*[ca.vec(v) for v in params]),
+               "f": 0.5 * ca.sumsqr(lifted), "g": ca.vertcat(ca.vec(gaps), lifted - residual, equations)}
         # MUMPS's iterative scaling (as the OCPs use, launchopt.ocp.nlp.IPOPT_LINEAR_SOLVER): its
         # default MC64 scaling underflows on long shooting/collocation grids.
         opts = {**IPOPT_QUIET, **IPOPT_LINEAR_SOLVER, "ipopt.tol": self.settings.tolerance, "ipopt.max_iter": self.settings.max_iterations,
                 "ipopt.max_wall_time": 120.0}
         self._solver = ca.nlpsol("fit", "ipopt", nlp, opts)
-        self._n_residuals = residual.numel()
-        # Single shooting from the same pieces: prediction and the Jacobian for the statistics.
+        self._n_residuals, self._drifting = residual.numel(), tuple(drifting)
+        # Single shooting from the same pieces: prediction and the Jacobian for the statistics
+        # (weighted, not yet whitened: shoot() runs the filter on numbers, O(N) per column).
         carried = interval.mapaccum(n_int)(x0, controls, ca.repmat(p, 1, n_int), h)
         shot = ca.horzcat(x0, carried)
-        shot_residual = self._residuals(shot, offsets, data, weights)
+        shot_residual = ca.vertcat(*self._weighted(shot, offsets, data, weights))
         self._shoot = ca.Function("fit_shoot", [w] + params, [shot, shot_residual, ca.jacobian(shot_residual, w)],
-                                  ["w", "p_nominal", "launch", "free_nominal", "controls", "data", "weights"], ["X", "r", "J"])
+                                  ["w", "p_nominal", "launch", "free_nominal", "controls", "data", "weights"], ["X", "y", "J"])
 
     # -- numeric --------------------------------------------------------
     def _numeric_parameters(self, scenario: Scenario, measurements: Measurements | None, sigma: dict) -> list[np.ndarray]:
@@ -213,7 +242,7 @@ class FitProblem:
             for c, channel in enumerate(self.channels):
                 values = measurements.values(channel)
                 finite = np.isfinite(values)
-                if np.any(self.shapes[channel][:, ~finite]):
+                if np.any(self.whitenings[channel].measured & ~finite):
                     raise ValueError(f"{channel.value}: a sample is missing that this FitProblem was built to measure")
                 data[c, finite] = values[finite]
                 weights[c] = 1.0 / sigma[channel]
@@ -225,11 +254,25 @@ class FitProblem:
         """Decision variables w of given physical values (missing names: nominal, w = 0)."""
         return np.array([(values.get(f.name, nominal_value(f.name, scenario)) - nominal_value(f.name, scenario)) / f.spec.typical for f in self.free])
 
+    def _whiten(self, weighted: np.ndarray, jacobian: np.ndarray | None = None):
+        """Whitened residuals (channel after channel), their Jacobian, and the filtered drift of each drifting channel."""
+        n = self.times.size
+        residual, columns, means = np.empty_like(weighted), None if jacobian is None else np.empty_like(jacobian), []
+        for c, channel in enumerate(self.channels):
+            rows = slice(c * n, (c + 1) * n)
+            residual[rows], mean = self.whitenings[channel].filter(weighted[rows])
+            if channel in self._drifting:
+                means.append(mean)
+            if jacobian is not None:
+                columns[rows] = self.whitenings[channel].apply(jacobian[rows])
+        return residual, columns, np.concatenate(means) if means else np.zeros(0)
+
     def shoot(self, scenario: Scenario, values: dict[str, float], measurements: Measurements | None = None, sigma: dict | None = None):
         """Single shooting at given values: node states (n_nodes x n_states), whitened residuals, their Jacobian in w."""
         args = self._numeric_parameters(scenario, measurements, sigma or {})
-        states, residual, jacobian = self._shoot(self.scaled(scenario, values), *args)
-        return np.asarray(states).T, np.asarray(residual).ravel(), np.asarray(jacobian).reshape(-1, len(self.free))
+        states, weighted, jacobian = self._shoot(self.scaled(scenario, values), *args)
+        residual, jacobian, _ = self._whiten(np.asarray(weighted).ravel(), np.asarray(jacobian).reshape(-1, len(self.free)))
+        return np.asarray(states).T, residual, jacobian
 
     def solve(self, scenario: Scenario, measurements: Measurements, sigma: dict, start: dict[str, float] | None = None) -> RawSolution:
         """Solve the NLP for one log.
@@ -242,7 +285,7 @@ class FitProblem:
             On this problem's sample times.
         sigma : dict
             Standard deviation of each channel's errors (the whitening is
-            ``shapes[channel] / sigma``). [SI]
+            ``whitenings[channel] / sigma``). [SI]
         start : dict, optional
             Initial guess of free parameters (default: the scenario's values).
         """
@@ -262,15 +305,17 @@ class FitProblem:
         node_lower[self.model.state_index("Tg")] = 150.0 / self.state_scale[self.model.state_index("Tg")]
         w0 = np.clip(w0, lower, upper)
         p = np.concatenate([np.asarray(a, dtype=float).ravel(order="F") for a in args])
-        _, e0, _ = self._shoot(w0, *args)
-        x0 = np.concatenate([w0, (states[1:] / self.state_scale).ravel(), np.asarray(e0).ravel()])
-        lbx = np.concatenate([lower, node_lower.ravel(order="F"), np.full(self._n_residuals, -np.inf)])
-        ubx = np.concatenate([upper, np.full(node_lower.size + self._n_residuals, np.inf)])
+        _, y0, _ = self._shoot(w0, *args)
+        e0, _, m0 = self._whiten(np.asarray(y0).ravel())
+        x0 = np.concatenate([w0, (states[1:] / self.state_scale).ravel(), e0, m0])
+        lifted = self._n_residuals + m0.size
+        lbx = np.concatenate([lower, node_lower.ravel(order="F"), np.full(lifted, -np.inf)])
+        ubx = np.concatenate([upper, np.full(node_lower.size + lifted, np.inf)])
         result = self._solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
         stats = self._solver.stats()
         solution = np.asarray(result["x"]).ravel()
         w = solution[: len(self.free)]
-        nodes = solution[len(self.free) : solution.size - self._n_residuals].reshape(-1, self.model.n_states) * self.state_scale
+        nodes = solution[len(self.free) : len(self.free) + node_lower.size].reshape(-1, self.model.n_states) * self.state_scale
         values = {f.name: float(nominal[i] + self._typical[i] * w[i]) for i, f in enumerate(self.free)}
         x_release, _, _ = self.shoot(scenario, values, measurements, sigma)
         return RawSolution(

@@ -2,8 +2,8 @@
 
 The residuals are whitened, r = W (measured - model) with W C W^T = I for the
 assumed error covariance C of a channel (white errors: W = I / sigma; GNSS
-errors: white jitter plus a first-order Gauss-Markov drift, see
-:func:`error_correlation`). With the Jacobian J of r in the free parameters
+errors: white jitter plus a first-order Gauss-Markov drift, whitened in O(N)
+by an innovations filter, :mod:`launchopt.fit.whitening`). With the Jacobian J of r in the free parameters
 at the estimate, the Gauss-Newton Hessian is J^T J and
 
     C_theta = s^2 (J^T J)^+,    s^2 = r^T r / (n - rank)
@@ -24,6 +24,8 @@ from enum import Enum
 from statistics import NormalDist
 
 import numpy as np
+
+from .whitening import error_correlation, whitening_matrix  # the dense references, re-exported
 
 __all__ = [
     "ErrorModel",
@@ -49,53 +51,6 @@ class ErrorModel(str, Enum):
 
     WHITE = "white"  #: independent errors
     GAUSS_MARKOV = "gauss_markov"  #: GNSS: white jitter plus a slowly drifting first-order Gauss-Markov error
-
-
-def error_correlation(times, drift_share: float, correlation_time: float) -> np.ndarray:
-    """Correlation matrix of white-plus-Gauss-Markov errors at the given times.
-
-    R_ij = (1 - s) delta_ij + s exp(-|t_i - t_j| / tau), with the drift's
-    share s of the error variance and its correlation time tau.
-
-    Parameters
-    ----------
-    times : array_like
-        Sample times. [s]
-    drift_share : float
-        In [0, 1). [-]
-    correlation_time : float
-        > 0. [s]
-    """
-    if not 0.0 <= drift_share < 1.0 or not correlation_time > 0.0:
-        raise ValueError(f"expected a drift share in [0, 1) and a correlation time > 0 s, got {drift_share!r}, {correlation_time!r}")
-    t = np.asarray(times, dtype=float)
-    return (1.0 - drift_share) * np.eye(t.size) + drift_share * np.exp(-np.abs(np.subtract.outer(t, t)) / correlation_time)
-
-
-def whitening_matrix(times, finite, sigma: float, correlation: np.ndarray | None = None) -> np.ndarray:
-    """W with W (sigma^2 R) W^T = I on the finite samples and zero rows/columns elsewhere. [1/unit of sigma]
-
-    Parameters
-    ----------
-    times : array_like
-        Sample times (only their number matters without ``correlation``). [s]
-    finite : array_like of bool
-        Samples that were measured.
-    sigma : float
-        Standard deviation of one sample's error.
-    correlation : numpy.ndarray, optional
-        Correlation matrix R of all samples (default: identity, white errors).
-    """
-    n = len(times)
-    finite = np.asarray(finite, dtype=bool)
-    out = np.zeros((n, n))
-    index = np.nonzero(finite)[0]
-    if correlation is None:
-        out[index, index] = 1.0 / sigma
-        return out
-    lower = np.linalg.cholesky(correlation[np.ix_(index, index)])
-    out[np.ix_(index, index)] = np.linalg.solve(lower, np.eye(index.size)) / sigma
-    return out
 
 
 def _two_sided_t(t: float, dof: int) -> float:
