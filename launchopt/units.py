@@ -5,6 +5,20 @@ This is the one place units are parsed. A plain number is taken as SI
 understands (``"950 hPa"``, ``"1773 ft"``, ``"108 degC"``, ``"3000 m^3"``).
 Errors are :class:`ValueError` with a one-line message; the scenario layer
 adds the file and key path.
+
+What pint alone would get silently wrong is refused or converted here:
+
+- a frequency (``Hz``, cycles per second) given as an angular frequency
+  (``rad/s``, ``deg/s``, ``rpm``) is divided by 2 pi: 12.566 rad/s is 2 Hz
+  (pint takes the radian as 1, so it would read 12.566 Hz); an angle unit
+  anywhere else is refused;
+- an absolute temperature is K, degC or degF: a difference (``delta_degC``)
+  and other scales (Rankine, Reaumur, ...) are refused; a temperature
+  *difference* (``difference=True``: a standard deviation, a width) in degC
+  or degF is the size of that many degrees (2 degC is 2 K, not 275.15 K);
+- numbers are decimal with ASCII digits: YAML 1.1 leftovers (``13:20``,
+  ``0x1F``, ``017``, ``1_000``), non-ASCII digits and numbers of more than
+  40 digits are refused with a message saying what they are.
 """
 
 from __future__ import annotations
@@ -13,7 +27,7 @@ import functools
 import math
 import re
 
-__all__ = ["to_si", "DIMENSION_NAMES"]
+__all__ = ["to_si", "DIMENSION_NAMES", "ABSOLUTE_TEMPERATURE_UNITS"]
 
 #: Human name and an example for each SI unit a scenario key may ask for.
 DIMENSION_NAMES = {
@@ -32,11 +46,27 @@ DIMENSION_NAMES = {
     "J/(kg*K)": ("a specific heat", "'1005 J/(kg*K)'"),
     "J/(m^3*K)": ("a heat-transfer coefficient per slip speed", "'2 W/(m^2*K)/(m/s)'"),
     "s/m": ("a change per slip speed", "'0.02 s/m' or '0.02 / (m/s)'"),
-    "Hz": ("a frequency", "'2 Hz'"),
+    "Hz": ("a frequency", "'2 Hz' or '12.57 rad/s'"),
     "1/s": ("a wind gradient", "'0.05 1/s' or '0.05 (m/s)/m'"),
 }
 
-_NUMBER = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")
+#: pint's names of the scales accepted for an absolute temperature, and how they are written.
+ABSOLUTE_TEMPERATURE_UNITS = {"kelvin": "K", "degree_Celsius": "degC", "degree_Fahrenheit": "degF"}
+#: Kelvin per degree of the scales accepted for a temperature difference.
+_DIFFERENCE_SCALES = {
+    "kelvin": 1.0, "degree_Celsius": 1.0, "delta_degree_Celsius": 1.0,
+    "degree_Fahrenheit": 5.0 / 9.0, "delta_degree_Fahrenheit": 5.0 / 9.0,
+}
+_MAX_DIGITS = 40
+
+_NUMBER = re.compile(r"^\s*([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)\s*(.*?)\s*$")
+_YAML11_FORMS = (  # (pattern of the number's start, what it is)
+    (re.compile(r"^[+-]?0[xX]"), "a hexadecimal number (YAML 1.1)"),
+    (re.compile(r"^[+-]?0[oObB]"), "an octal or binary number (YAML 1.1)"),
+    (re.compile(r"^[+-]?[0-9][0-9_]*(?::[0-9_]+)+(?:\.[0-9_]*)?(?![0-9A-Za-z])"), "a base-60 number (YAML 1.1 reads 13:20 as 800)"),
+    (re.compile(r"^[+-]?[0-9.]*[0-9]_"), "a number with underscores (YAML 1.1 reads 1_000 as 1000)"),
+    (re.compile(r"^[+-]?0[0-9]+(?![0-9.eE])"), "an integer with a leading zero (YAML 1.1 reads 017 as octal 15)"),
+)
 
 
 @functools.lru_cache(maxsize=1)
@@ -47,7 +77,7 @@ def _registry():
     return registry
 
 
-def to_si(value, unit: str) -> float:
+def to_si(value, unit: str, difference: bool = False) -> float:
     """Convert a scenario value to a float in the SI unit ``unit``.
 
     Parameters
@@ -57,48 +87,105 @@ def to_si(value, unit: str) -> float:
     unit : str
         The SI unit expected, a key of :data:`DIMENSION_NAMES`, or ``""``
         for a dimensionless number.
+    difference : bool
+        The value is a difference (a standard deviation, a width): a
+        temperature in degC or degF counts degrees, without the offset.
 
     Raises
     ------
     ValueError
-        Not a number, unknown unit, wrong dimension, or not finite.
+        Not a number, unknown unit, wrong dimension, a scale or form refused
+        (see the module docstring), or not finite.
     """
     what, example = DIMENSION_NAMES.get(unit, ("a number", "0.25"))
     if isinstance(value, bool) or value is None or isinstance(value, (list, dict)):
         raise ValueError(f"expected {what} ({example}), got {_describe(value)}")
-    if isinstance(value, (int, float)):
-        number = float(value)
+    if isinstance(value, int):
+        try:
+            number = float(value)
+        except OverflowError:
+            raise ValueError(f"expected {what} ({example}), got a {len(str(abs(value)))}-digit number") from None
+    elif isinstance(value, float):
+        number = value
     elif isinstance(value, str):
-        number = _parse_string(value, unit, what, example)
+        number = _parse_string(value, unit, what, example, difference)
     else:
         raise ValueError(f"expected {what} ({example}), got {_describe(value)}")
     if not math.isfinite(number):
-        raise ValueError(f"expected a finite number, got {value!r}")
+        raise ValueError(f"expected a finite number, got {_describe(value)}")
     return number
 
 
 @functools.lru_cache(maxsize=4096)
-def _parse_string(text: str, unit: str, what: str, example: str) -> float:
+def _parse_string(text: str, unit: str, what: str, example: str, difference: bool) -> float:
     """``text`` in ``unit``; cached, as a study parses the same strings for every point (a failure is not cached)."""
+    shown = _describe(text)
+    refused = _refused_form(text)
+    if refused:
+        raise ValueError(f"expected {what} such as {example}, got {shown}: {refused}")
     match = _NUMBER.match(text)
     if match is None:
-        raise ValueError(f"expected {what} such as {example}, got {text!r}")
+        raise ValueError(f"expected {what} such as {example}, got {shown}")
+    digits = sum(c.isdigit() for c in match.group(1).partition("e")[0].partition("E")[0])
+    if digits > _MAX_DIGITS:
+        raise ValueError(f"expected {what} such as {example}, got a {digits}-digit number")
     magnitude, unit_text = float(match.group(1)), match.group(2)
     if not unit_text:
         if unit:
-            raise ValueError(f"expected {what} with its unit, such as {example}, got {text!r} (a plain number, unquoted, is SI: {unit})")
+            raise ValueError(f"expected {what} with its unit, such as {example}, got {shown} (a plain number, unquoted, is SI: {unit})")
         return magnitude
     import pint
 
-    registry = _registry()
     try:
-        quantity = registry.Quantity(magnitude, unit_text)
+        quantity = _registry().Quantity(magnitude, unit_text)
     except Exception as exc:  # noqa: BLE001 - pint's parser raises many types (even AssertionError) on bad text
-        raise ValueError(f"unknown unit {unit_text!r} in {text!r}; expected {what} such as {example}") from exc
+        raise ValueError(f"unknown unit {unit_text!r} in {shown}; expected {what} such as {example}") from exc
     try:
-        return float(quantity.to(unit or "dimensionless").magnitude)
+        if unit == "K":
+            return _temperature(quantity, difference, shown)
+        return _converted(quantity, unit, shown)
     except pint.DimensionalityError as exc:
-        raise ValueError(f"expected {what} such as {example}, got {text!r} ({quantity.dimensionality})") from exc
+        raise ValueError(f"expected {what} such as {example}, got {shown} ({quantity.dimensionality})") from exc
+
+
+def _refused_form(text: str) -> str | None:
+    """What is wrong with the number at the start of ``text``, if it is a form we refuse."""
+    stripped = text.strip()
+    start = re.match(r"[+\-.\d]*", stripped).group(0)  # \d: any script's decimal digits
+    if not start.isascii():
+        return "digits must be ASCII 0-9"
+    for pattern, name in _YAML11_FORMS:
+        if pattern.match(stripped):
+            return f"{name}, not accepted: write the decimal value"
+    return None
+
+
+def _temperature(quantity, difference: bool, shown: str) -> float:
+    """An absolute temperature (or a difference) in K, from K, degC or degF only."""
+    items = dict(quantity.unit_items())
+    name = next(iter(items)) if len(items) == 1 and next(iter(items.values())) == 1 else None
+    if difference:
+        if name not in _DIFFERENCE_SCALES:
+            quantity.to("K")  # a DimensionalityError if not a temperature at all
+            raise ValueError(f"expected a temperature difference in K, degC, degF, delta_degC or delta_degF, got {shown} (other scales are not accepted)")
+        return float(quantity.magnitude) * _DIFFERENCE_SCALES[name]
+    if name in ABSOLUTE_TEMPERATURE_UNITS:
+        return float(quantity.to("K").magnitude)
+    quantity.to("K")
+    if name is not None and name.startswith("delta_"):
+        raise ValueError(f"expected an absolute temperature in K, degC or degF, got {shown}, a temperature difference")
+    raise ValueError(f"expected a temperature in K, degC or degF, got {shown} (other scales are not accepted)")
+
+
+def _converted(quantity, unit: str, shown: str) -> float:
+    """``quantity`` in ``unit``; angles are part of a frequency only (by 2 pi), nowhere else."""
+    root = quantity.to_root_units()
+    angle = dict(root.unit_items()).get("radian", 0)
+    if unit == "Hz" and angle == 1:  # an angular frequency: rad/s -> cycles per second
+        return float(quantity.to("radian / second").magnitude) / (2.0 * math.pi)
+    if angle:
+        raise ValueError(f"{shown} has an angle in its unit; expected {DIMENSION_NAMES.get(unit, ('a number',))[0]} without one")
+    return float(quantity.to(unit or "dimensionless").magnitude)
 
 
 def _describe(value) -> str:
@@ -110,4 +197,5 @@ def _describe(value) -> str:
         return "a mapping"
     if isinstance(value, list):
         return "a list"
-    return repr(value)
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}... ({len(str(value))} characters)"

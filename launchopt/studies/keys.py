@@ -23,8 +23,6 @@ from ..units import to_si
 
 __all__ = ["KeyKind", "StudyKey", "resolve_key", "value_to_si", "spread_to_si", "display_scale", "unit_text_of", "apply_inputs", "base_in_si", "all_dotted_keys"]
 
-_OFFSET_TEMPERATURE = re.compile(r"deg\s*[CF]\b|°\s*[CF]|celsius|fahrenheit", re.IGNORECASE)
-
 
 class KeyKind(str, Enum):
     """What kind of value a study key takes."""
@@ -149,14 +147,15 @@ def value_to_si(key: StudyKey, value: Any, source: str | None, where: str) -> fl
 def spread_to_si(key: StudyKey, value: Any, source: str | None, where: str) -> float:
     """A difference of ``key`` (a standard deviation) in SI.
 
-    A temperature spread in degC or degF would be read as an absolute
-    temperature (2 degC = 275.15 K); it must be given in K or delta_degC.
+    A temperature spread counts degrees: ``"2 degC"`` is 2 K, not the
+    absolute 275.15 K (:func:`launchopt.units.to_si` with ``difference=True``).
     """
-    if key.unit == "K" and isinstance(value, str) and _OFFSET_TEMPERATURE.search(value):
-        raise ScenarioError(
-            f"a temperature spread is a difference: give it in K or delta_degC (e.g. '2 K'), got {value!r}", source, where
-        )
-    return float(value_to_si(key, value, source, where))
+    if key.kind is not KeyKind.NUMBER:
+        return float(value_to_si(key, value, source, where))
+    try:
+        return to_si(value, key.unit, difference=True)
+    except ValueError as exc:
+        raise ScenarioError(str(exc), source, where) from None
 
 
 def display_scale(key: StudyKey, unit_text: str | None) -> tuple[float, float, str]:
