@@ -24,7 +24,8 @@ _EPILOG = """\
 exit codes:
   0  done, results written
   1  done, but the result is not a success (optimisation tasks: infeasible or unverified)
-  2  bad input: scenario file, arguments, or an existing non-empty --out without --force
+  2  bad input: scenario file, arguments, an existing non-empty --out without --force, or
+     an --out that --force may not replace (not written by launchopt, or holding the input)
   3  solver or internal failure
 
 Scenario files are YAML; a plain number is SI (temperatures in K), a string
@@ -55,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
     sim.add_argument("--method", choices=[m.value for m in Method], help="integration method (default: the scenario's, else cvodes)")
     sim.add_argument("--step", type=float, metavar="S", help="fixed step and output sampling in seconds (default: the scenario's, else 0.1)")
-    sim.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
+    sim.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
     sim.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     sim.add_argument("--quiet", action="store_true", help="print nothing on success")
     opt = commands.add_parser(
@@ -71,7 +72,7 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("file", metavar="FILE", help="scenario YAML file with obstacles: and optimize:")
     opt.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
     opt.add_argument("--task", choices=["min_launch_temperature", "min_fuel"], help="override optimize.task")
-    opt.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
+    opt.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
     opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     opt.add_argument("--quiet", action="store_true", help="print nothing on success")
     from . import cli_fit, cli_study
@@ -133,17 +134,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .output import output_directory, write_summary, write_trajectory_csv
+    from .output import check_output_directory, output_directory, write_summary, write_trajectory_csv
     from .scenario import load_scenario
     from .simulate import simulate
 
+    check_output_directory(args.out, args.force, (args.file,))  # refused before any work
     scenario = load_scenario(args.file)
     try:
         trajectory = simulate(scenario, method=args.method, step=args.step)
     except ParameterError as exc:
         raise ScenarioError(exc.message, None, f"--{exc.field}") from None
     summary = trajectory.summary()
-    with output_directory(args.out, force=args.force) as staging:
+    with output_directory(args.out, force=args.force, inputs=(args.file,)) as staging:
         write_summary(summary, staging / "summary.json")
         write_trajectory_csv(trajectory, staging / "trajectory.csv")
         if not args.no_plots:
@@ -159,13 +161,14 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def _optimize(args: argparse.Namespace) -> int:
     from .optimize import optimize
-    from .output import output_directory, write_summary, write_trajectory_csv
+    from .output import check_output_directory, output_directory, write_summary, write_trajectory_csv
     from .scenario import load_scenario
 
+    check_output_directory(args.out, args.force, (args.file,))  # refused before any work
     scenario = load_scenario(args.file)
     result = optimize(scenario, task=args.task)
     summary = result.summary()
-    with output_directory(args.out, force=args.force) as staging:
+    with output_directory(args.out, force=args.force, inputs=(args.file,)) as staging:
         write_summary(summary, staging / "summary.json")
         trajectory = result.trajectory
         if trajectory is not None:
