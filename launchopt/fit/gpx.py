@@ -10,6 +10,7 @@ type declarations (and with them entity expansion) are refused.
 from __future__ import annotations
 
 import datetime as dt
+import re
 from pathlib import Path
 from xml.parsers import expat
 
@@ -19,13 +20,19 @@ from .logs import AltitudeKind, FlightLog, LogError, LogFormat, parse_number, re
 
 __all__ = ["read_gpx_log", "parse_utc_time"]
 
+_DATE_TIME = re.compile(r"[0-9]{4}-?[0-9]{2}-?[0-9]{2}[T ][0-9][0-9:.,]*(?:Z|[+-][0-9:]+)?")  # a date and a time of day, ASCII
+
 
 def parse_utc_time(text: str, file: str | Path, line: int, name: str) -> dt.datetime:
-    """An ISO 8601 time as an aware UTC datetime; a time without zone is taken as UTC."""
+    """An ISO 8601 date and time of day (ASCII) as an aware UTC datetime; a time without zone is taken as UTC."""
+    text = text.strip()
     try:
-        value = dt.datetime.fromisoformat(text.strip())
+        if _DATE_TIME.fullmatch(text) is None:
+            raise ValueError(text)
+        value = dt.datetime.fromisoformat(text)
     except ValueError:
-        raise LogError(f"expected an ISO 8601 time such as 2024-05-01T07:12:03Z, got {text.strip()!r}", file, line, name) from None
+        shown = repr(text if len(text) <= 40 else text[:40] + "...")
+        raise LogError(f"expected an ISO 8601 time such as 2024-05-01T07:12:03Z, got {shown}", file, line, name) from None
     if value.tzinfo is None:
         value = value.replace(tzinfo=dt.timezone.utc)
     return value.astimezone(dt.timezone.utc)
@@ -36,8 +43,18 @@ def _local(name: str) -> str:
     return name.rsplit(" ", 1)[-1]
 
 
+_TRACK_PATH = ("gpx", "trk", "trkseg")  # where a <trkpt> belongs
+
+
 class _Collector:
-    """expat handlers collecting the track points."""
+    """expat handlers collecting the track points; malformed structure is a LogError naming the line.
+
+    Only ``gpx/trk/trkseg/trkpt`` is a track point, and only its own ``<ele>`` and
+    ``<time>`` children count (not a ``time`` inside its extensions). A
+    ``<trkpt>`` anywhere else, a second ``<ele>`` or ``<time>`` in one point, or
+    an element inside ``<ele>``/``<time>`` is refused: read on, such a file
+    would silently swap or merge fixes.
+    """
 
     def __init__(self, path: Path, parser):
         self.path, self.parser = path, parser
@@ -45,10 +62,22 @@ class _Collector:
         self.current: dict | None = None
         self.text_of: str | None = None
         self.text: list[str] = []
+        self.stack: list[str] = []
+
+    def _malformed(self, message: str, field: str | None = None):
+        return LogError(f"malformed GPX: {message}", self.path, self.parser.CurrentLineNumber, field)
 
     def start(self, name, attributes):
         tag, line = _local(name), self.parser.CurrentLineNumber
+        if self.text_of is not None:
+            raise self._malformed(f"<{tag}> inside <{self.text_of}> (it holds a number or a time, not elements)", self.text_of)
+        if not self.stack and tag != "gpx":
+            raise self._malformed(f"expected the root element <gpx>, got <{tag}>")
         if tag == "trkpt":
+            if self.current is not None:
+                raise self._malformed(f"<trkpt> inside the <trkpt> of line {self.current['line']}", "trkpt")
+            if tuple(self.stack) != _TRACK_PATH:
+                raise self._malformed(f"<trkpt> in {'/'.join(self.stack)}; a track point belongs in {'/'.join(_TRACK_PATH)}", "trkpt")
             values = {"line": line}
             for key in ("lat", "lon"):
                 attribute = next((v for k, v in attributes.items() if _local(k) == key), None)
@@ -57,9 +86,12 @@ class _Collector:
                 low, high = (-90.0, 90.0) if key == "lat" else (-180.0, 180.0)
                 values[key] = parse_number(attribute, self.path, line, key, low, high, "deg")
             self.current = values
-        elif self.current is not None and tag in ("ele", "time"):
+        elif self.current is not None and self.stack[-1] == "trkpt" and tag in ("ele", "time"):
+            if tag in self.current:
+                raise self._malformed(f"a second <{tag}> in the <trkpt> of line {self.current['line']} (the first on line {self.current[tag + '_line']})", tag)
             self.text_of, self.text = tag, []
             self.current[f"{tag}_line"] = line
+        self.stack.append(tag)
 
     def characters(self, data):
         if self.text_of is not None:
@@ -67,9 +99,10 @@ class _Collector:
 
     def end(self, name):
         tag = _local(name)
+        self.stack.pop()
         if self.current is None:
             return
-        if tag == self.text_of:
+        if tag == self.text_of:  # (elements inside <ele>/<time> are refused at their start)
             line = self.current[f"{tag}_line"]
             text = "".join(self.text).strip()
             if tag == "ele":
@@ -77,7 +110,7 @@ class _Collector:
             else:
                 self.current["time"] = parse_utc_time(text, self.path, line, "time")
             self.text_of = None
-        elif tag == "trkpt":
+        elif tag == "trkpt":  # (a <trkpt> inside one is refused at its start)
             for key in ("time", "ele"):
                 if key not in self.current:
                     raise LogError(f"track point without <{key}>", self.path, self.current["line"], key)

@@ -7,7 +7,7 @@ Read here:
   validity (A: 3-D fix; V: 2-D or no fix, skipped), pressure altitude
   (ISA, 1013.25 hPa datum) and GNSS altitude, both in metres;
 - the ``I`` record, for the ``TDS`` extension (tenths of a second of the time);
-- the ``HFDTE`` date record (``HFDTEDDMMYY`` or ``HFDTEDATE:DDMMYY,NN``).
+- the ``HFDTE`` date record (``HFDTEDDMMYY`` or ``HFDTEDATE:DDMMYY,NN``; any other form is refused).
 
 Other records (A, H, L, E, F, G, ...) are ignored. A time earlier than the
 previous fix by more than 12 h is taken as a pass through midnight UTC.
@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .logs import AltitudeKind, FlightLog, LogError, LogFormat, read_text
+from .logs import AltitudeKind, FlightLog, LogError, LogFormat, read_text, text_lines
 
 __all__ = ["read_igc_log", "IgcAltitude"]
 
 _B_LENGTH = 35
-_DATE = re.compile(r"^HFDTE(?:DATE:)?(\d{2})(\d{2})(\d{2})")
+_DATE = re.compile(r"^HFDTE(?:DATE)?:?([0-9]{2})([0-9]{2})([0-9]{2})")
 
 
 class IgcAltitude(str, Enum):
@@ -40,8 +40,8 @@ class IgcAltitude(str, Enum):
 
 def _digits(record: str, start: int, stop: int, path: Path, line: int, name: str, signed: bool = False) -> int:
     text = record[start:stop]
-    ok = text.isdigit() or (signed and text[:1] == "-" and text[1:].isdigit())
-    if not ok:
+    digits = text[1:] if signed and text[:1] == "-" else text
+    if not (digits.isascii() and digits.isdigit()):  # isdigit() alone takes superscripts and full-width digits
         raise LogError(f"expected {stop - start} digits (columns {start + 1}-{stop}), got {text!r}", path, line, name)
     return int(text)
 
@@ -103,10 +103,10 @@ def _fix(record: str, path: Path, line: int, extensions: dict[str, tuple[int, in
     }
 
 
-def _date(record: str, path: Path, line: int) -> dt.date | None:
+def _date(record: str, path: Path, line: int) -> dt.date:
     match = _DATE.match(record)
     if match is None:
-        return None
+        raise LogError(f"expected a date DDMMYY in ASCII digits, got {record[5:][:40]!r}", path, line, "date")
     day, month, year = (int(g) for g in match.groups())
     try:
         return dt.date(2000 + year if year < 80 else 1900 + year, month, day)
@@ -143,12 +143,12 @@ def read_igc_log(path: str | Path, altitude: IgcAltitude | str = IgcAltitude.AUT
     except ValueError:
         raise ValueError(f"igc_altitude: expected one of {', '.join(a.value for a in IgcAltitude)}, got {altitude!r}") from None
     fixes, extensions, date, invalid, repeated, day_offset = [], {}, None, 0, 0, 0.0
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
+    for number, raw in text_lines(read_text(path)):
         record = raw.rstrip("\r\n ")
         if record.startswith("I"):
             extensions = _extensions(record, path, number)
         elif record.startswith("HFDTE") or record.startswith("HPDTE"):
-            date = _date("HFDTE" + record[5:], path, number) or date
+            date = _date("HFDTE" + record[5:], path, number)
         elif record.startswith("B"):
             fix = _fix(record, path, number, extensions)
             if not fix["valid"]:

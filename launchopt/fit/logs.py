@@ -1,4 +1,4 @@
-"""Flight logs: the :class:`FlightLog` record, :class:`LogError`, the CSV reader and :func:`read_log`.
+"""Flight logs: the :class:`FlightLog` record, :class:`LogError`, bounded reading, numbers, and :func:`read_log`.
 
 A log is a time series of fixes as the recorder wrote them: time, position
 (a downwind distance, or latitude/longitude) and altitude, optionally the
@@ -10,25 +10,17 @@ Every problem with a file is a :class:`LogError` naming the file, the line
 and the field, e.g. ``flight.csv: line 7, field 'altitude_m': expected a
 number, got 'abc'``.
 
-CSV format
-----------
-Lines starting with ``#`` and blank lines are ignored. The first other line is
-the header; the columns are, in any order::
-
-    time_s                  time of the fix (any origin, increasing)     [s]
-    distance_m              downwind distance from the release point     [m]
-    lat_deg, lon_deg        WGS-84 latitude and longitude (instead of distance_m) [deg]
-    altitude_m              altitude above the launch point (or above sea level,
-                            when the launch elevation is given)          [m]
-    envelope_temperature_K  optional; an empty field is a missing value  [K]
-    burner_fraction         optional; share of the installed burner power
-                            burning from this fix to the next, in [0, 1] [-]
+Readers: :mod:`launchopt.fit.csvlog`, :mod:`launchopt.fit.gpx`, :mod:`launchopt.fit.igc`. Every reader
+reads through :func:`read_text` (bounded: a regular file of at most
+:data:`MAX_FILE_BYTES`) and parses numbers with :func:`parse_number` (ASCII decimal only).
 """
 
 from __future__ import annotations
 
-import csv
 import math
+import os
+import re
+import stat
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -37,13 +29,10 @@ import numpy as np
 
 from ..errors import LaunchoptError
 
-__all__ = ["LogError", "LogFormat", "AltitudeKind", "FlightLog", "read_log", "read_csv_log", "CSV_COLUMNS"]
+__all__ = ["LogError", "LogFormat", "AltitudeKind", "FlightLog", "read_log", "read_bytes_bounded", "read_text", "text_lines",
+           "parse_number", "MAX_FILE_BYTES"]
 
-_MAX_FILE_BYTES = 50_000_000
-
-#: CSV columns and whether each is required ("position" columns: distance_m or lat_deg + lon_deg).
-CSV_COLUMNS = ("time_s", "distance_m", "lat_deg", "lon_deg", "altitude_m", "envelope_temperature_K", "burner_fraction")
-_OPTIONAL = ("envelope_temperature_K", "burner_fraction")
+MAX_FILE_BYTES = 50_000_000  #: Largest log read. [bytes]
 
 
 class LogError(LaunchoptError, ValueError):
@@ -68,7 +57,12 @@ class LogError(LaunchoptError, ValueError):
         self.field = field
         where = ", ".join(part for part in (f"line {line}" if line is not None else None, f"field {field!r}" if field else None) if part)
         prefix = ": ".join(part for part in (self.file, where) if part)
-        super().__init__(f"{prefix}: {message}" if prefix else message)
+        super().__init__(_one_line(f"{prefix}: {message}" if prefix else message))
+
+
+def _one_line(text: str) -> str:
+    """The text with control characters (newlines, escapes, NUL) written as escapes: a message stays one line."""
+    return text if text.isprintable() else "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 class LogFormat(str, Enum):
@@ -138,19 +132,59 @@ class FlightLog:
         return self.latitude is not None
 
 
-def read_text(path: str | Path) -> str:
-    """Read a log file as text; every failure is a LogError naming the file."""
+def _shown(text: str, limit: int = 40) -> str:
+    """``repr`` of a field for a message: control characters escaped, long values cut."""
+    return repr(text if len(text) <= limit else text[:limit] + "...")
+
+
+_FILE_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+               (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def read_bytes_bounded(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; every failure is a LogError naming the file.
+
+    The file is opened without blocking (a FIFO does not hang), checked with
+    ``fstat`` to be a regular file no larger than the limit, and read for at
+    most ``limit + 1`` bytes (a file growing while it is read is refused too).
+    """
     path = Path(path)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
-        data = path.read_bytes()
+        descriptor = os.open(path, flags)
     except FileNotFoundError:
         raise LogError("file not found", path) from None
     except IsADirectoryError:
         raise LogError("expected a log file, got a directory", path) from None
     except OSError as exc:
-        raise LogError(f"cannot read the file: {exc.strerror}", path) from exc
-    if len(data) > _MAX_FILE_BYTES:
-        raise LogError(f"expected a log under {_MAX_FILE_BYTES} bytes, got {len(data)} bytes", path)
+        raise LogError(f"cannot open the file: {exc.strerror}", path) from None
+    with os.fdopen(descriptor, "rb", buffering=0) as stream:
+        info = os.fstat(descriptor)
+        if not stat.S_ISREG(info.st_mode):
+            kind = next((name for test, name in _FILE_KINDS if test(info.st_mode)), "not a regular file")
+            raise LogError(f"expected a regular log file, got {kind}", path)
+        if info.st_size > limit:
+            raise LogError(f"expected a log of at most {limit} bytes, got {info.st_size} bytes", path)
+        os.set_blocking(descriptor, True)
+        chunks, size = [], 0
+        try:
+            while size <= limit:
+                chunk = stream.read(limit + 1 - size)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                size += len(chunk)
+        except OSError as exc:
+            raise LogError(f"cannot read the file: {exc.strerror}", path) from None
+    if size > limit:
+        raise LogError(f"expected a log of at most {limit} bytes, but it grew past that while being read", path)
+    return b"".join(chunks)
+
+
+def read_text(path: str | Path) -> str:
+    """Read a log file as text (bounded, see :func:`read_bytes_bounded`); every failure is a LogError naming the file."""
+    path = Path(path)
+    data = read_bytes_bounded(path)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -160,117 +194,37 @@ def read_text(path: str | Path) -> str:
         raise LogError(f"expected UTF-8 text, got byte 0x{data[exc.start]:02x}", path, line) from None
 
 
+def text_lines(text: str):
+    """(line number, line) of a text, numbered as editors do: lines end at \\n (a \\r before it dropped)."""
+    for number, line in enumerate(text.split("\n"), start=1):
+        yield number, line[:-1] if line.endswith("\r") else line
+
+
+# A decimal number in ASCII, as a logger writes it (Python's float() also takes '2_5' as 25 and
+# non-ASCII digits such as full-width or Arabic-Indic ones: both are refused).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
 def parse_number(text: str, file: str | Path, line: int, name: str, low: float = -math.inf, high: float = math.inf, unit: str = "") -> float:
-    """A finite float in [low, high] from a field, or a LogError naming line and field."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise LogError(f"expected a number, got {text!r}", file, line, name) from None
+    """A finite float in [low, high] from a field in plain ASCII decimal notation, or a LogError naming line and field."""
+    stripped = text.strip(" \t\r\n")
+    if _NUMBER.fullmatch(stripped) is None:
+        if _NON_FINITE.fullmatch(stripped):
+            raise LogError(f"expected a finite number, got {_shown(stripped)}", file, line, name)
+        if not stripped.isascii():
+            why = " (only the ASCII digits 0-9 are numbers here)"
+        elif "_" in stripped:
+            why = " (underscores between digits are not allowed)"
+        else:
+            why = ""
+        raise LogError(f"expected a number, got {_shown(stripped)}{why}", file, line, name)
+    value = float(stripped)
     if not math.isfinite(value):
-        raise LogError(f"expected a finite number, got {text!r}", file, line, name)
+        raise LogError(f"expected a finite number, got {_shown(stripped)}", file, line, name)
     if not low <= value <= high:
-        raise LogError(f"expected a value in [{low:g}, {high:g}] {unit}".rstrip() + f", got {text}", file, line, name)
+        raise LogError(f"expected a value in [{low:g}, {high:g}] {unit}".rstrip() + f", got {stripped}", file, line, name)
     return value
-
-
-def _csv_header(fields: list[str], path: Path, line: int) -> list[str]:
-    names = [name.strip() for name in fields]
-    for index, name in enumerate(names):
-        if name not in CSV_COLUMNS:
-            raise LogError(f"unknown column {name!r}; valid columns: {', '.join(CSV_COLUMNS)}", path, line, name or f"column {index + 1}")
-        if names.index(name) != index:
-            raise LogError("duplicate column", path, line, name)
-    for required in ("time_s", "altitude_m"):
-        if required not in names:
-            raise LogError(f"missing required column {required!r} (header: {','.join(names)})", path, line, required)
-    has_distance, has_lat, has_lon = "distance_m" in names, "lat_deg" in names, "lon_deg" in names
-    if has_lat != has_lon:
-        missing = "lon_deg" if has_lat else "lat_deg"
-        raise LogError(f"missing column {missing!r}: lat_deg and lon_deg come together", path, line, missing)
-    if has_distance == has_lat:
-        got = "both" if has_distance else "neither"
-        raise LogError(f"expected either distance_m or lat_deg + lon_deg, got {got}", path, line, "distance_m")
-    return names
-
-
-_RANGES = {
-    "time_s": (-1.0e7, 1.0e7, "s"),
-    "distance_m": (-1.0e6, 1.0e6, "m"),
-    "lat_deg": (-90.0, 90.0, "deg"),
-    "lon_deg": (-180.0, 180.0, "deg"),
-    "altitude_m": (-1000.0, 20000.0, "m"),
-    "envelope_temperature_K": (150.0, 800.0, "K"),
-    "burner_fraction": (0.0, 1.0, ""),
-}
-
-
-def read_csv_log(path: str | Path) -> FlightLog:
-    """Read a CSV flight log (format in the module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-
-    Returns
-    -------
-    FlightLog
-        ``altitude_kind`` is ``above_launch``; give the launch elevation to
-        :func:`~launchopt.fit.measurements.measurements_from_log` when the
-        column holds altitude above sea level.
-
-    Raises
-    ------
-    LogError
-        A malformed header or line, with the line number and the column.
-    """
-    path = Path(path)
-    names: list[str] | None = None
-    columns: dict[str, list[float]] = {}
-    lines: list[int] = []
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
-        text = raw.strip()
-        if not text or text.startswith("#"):
-            continue
-        fields = next(csv.reader([text]))
-        if names is None:
-            names = _csv_header(fields, path, number)
-            columns = {name: [] for name in names}
-            continue
-        if len(fields) != len(names):
-            raise LogError(f"expected {len(names)} fields ({','.join(names)}), got {len(fields)}", path, number)
-        for name, value in zip(names, fields):
-            value = value.strip()
-            if not value and name == "envelope_temperature_K":
-                columns[name].append(math.nan)
-                continue
-            if not value:
-                raise LogError("empty field (only envelope_temperature_K may be left empty)", path, number, name)
-            columns[name].append(parse_number(value, path, number, name, *_RANGES[name]))
-        if len(lines) and columns["time_s"][-1] <= columns["time_s"][-2]:
-            raise LogError(
-                f"expected a time after {columns['time_s'][-2]:g} s (line {lines[-1]}), got {columns['time_s'][-1]:g} s",
-                path, number, "time_s",
-            )
-        lines.append(number)
-    if names is None:
-        raise LogError(f"no header line; expected columns such as {','.join(CSV_COLUMNS[:2])},altitude_m", path)
-    if len(lines) < 2:
-        raise LogError(f"expected at least 2 fixes, got {len(lines)}", path)
-    get = lambda name: np.array(columns[name]) if name in columns else None  # noqa: E731
-    return FlightLog(
-        source=str(path),
-        format=LogFormat.CSV,
-        time=get("time_s"),
-        altitude=get("altitude_m"),
-        altitude_kind=AltitudeKind.ABOVE_LAUNCH,
-        line_numbers=np.array(lines),
-        distance=get("distance_m"),
-        latitude=get("lat_deg"),
-        longitude=get("lon_deg"),
-        envelope_temperature=get("envelope_temperature_K"),
-        burner_fraction=get("burner_fraction"),
-    )
 
 
 def read_log(path: str | Path, format: LogFormat | str | None = None, igc_altitude: str = "auto") -> FlightLog:
@@ -303,6 +257,8 @@ def read_log(path: str | Path, format: LogFormat | str | None = None, igc_altitu
     except ValueError as exc:
         raise LogError(str(exc), path) from None
     if format is LogFormat.CSV:
+        from .csvlog import read_csv_log
+
         return read_csv_log(path)
     if format is LogFormat.GPX:
         from .gpx import read_gpx_log

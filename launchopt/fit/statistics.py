@@ -157,7 +157,8 @@ def analyse(jacobian, residuals, typical, estimates, names, relative, confidence
     """
     jacobian, residuals = np.asarray(jacobian, dtype=float), np.asarray(residuals, dtype=float)
     n, p = jacobian.shape
-    _, s, vt = np.linalg.svd(jacobian, full_matrices=True)
+    # vt must be p x p (its last rows span the null space); U is not needed, and full U would be n x n.
+    _, s, vt = np.linalg.svd(jacobian, full_matrices=n < p)
     s_full = np.zeros(p)
     s_full[: s.size] = s
     rank = int(np.count_nonzero(s_full > RANK_TOLERANCE * s_full.max())) if s_full.max() > 0.0 else 0
