@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -87,7 +88,7 @@ def _fit(args: argparse.Namespace) -> int:
     from .fit import FitSettings, fit_log, write_fit_report
     from .fit.measurements import Channel
     from .fit.statistics import ErrorModel
-    from .output import output_directory
+    from .output import MARKER_NAME, check_output_directory, output_directory
     from .scenario import load_scenario
 
     for value, option in ((args.sigma_distance, "--sigma-distance"), (args.sigma_altitude, "--sigma-altitude"),
@@ -95,15 +96,17 @@ def _fit(args: argparse.Namespace) -> int:
         _positive(value, option)
     if not 0.0 <= args.drift_share < 1.0:
         raise ScenarioError(f"expected a share in [0, 1), got {args.drift_share:g}", None, "--drift-share")
+    inputs = (args.log, args.scenario)
+    check_output_directory(args.out, args.force, inputs)  # refused before any work
     scenario = load_scenario(args.scenario)
     sigma = {c: v for c, v in ((Channel.DISTANCE, args.sigma_distance), (Channel.HEIGHT, args.sigma_altitude),
                                 (Channel.ENVELOPE_TEMPERATURE, args.sigma_temperature)) if v is not None}
     settings = FitSettings(error_model=None if args.errors == "auto" else ErrorModel(args.errors), drift_share=args.drift_share, correlation_time=args.correlation_time)
     result = fit_log(args.log, scenario, args.free, format=args.format, release_time=args.release_time, end_time=args.end_time,
                      launch_elevation=args.launch_elevation, igc_altitude=args.igc_altitude, sigma=sigma, settings=settings)
-    with output_directory(args.out, force=args.force) as staging:
+    with output_directory(args.out, force=args.force, inputs=inputs) as staging:
         write_fit_report(result, staging, plots=not args.no_plots)
-        written = sorted(p.name for p in staging.iterdir())
+        written = sorted(p.name for p in staging.iterdir() if p.name != MARKER_NAME)
     if not args.quiet:
         print(format_fit(result))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
@@ -132,19 +135,35 @@ def format_fit(result) -> str:
     return "\n".join(lines)
 
 
+def _say(prefix: str, exc: BaseException) -> None:
+    """One line on stderr, whatever the message holds (newlines and control characters escaped)."""
+    text = str(exc)
+    if not text.isprintable():
+        text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    print(f"launchopt: {prefix}{text}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``launchopt fit`` for parsed arguments; returns the exit code."""
     try:
         return _fit(args)
     except SolverError as exc:
-        print(f"launchopt: solver failure: {exc}", file=sys.stderr)
+        _say("solver failure: ", exc)
         return EXIT_FAILURE
     except (LaunchoptError, ValueError) as exc:  # LogError, ScenarioError, ParameterError, OutputExistsError
-        print(f"launchopt: error: {exc}", file=sys.stderr)
+        _say("error: ", exc)
         return EXIT_BAD_INPUT
     except RuntimeError as exc:  # CasADi evaluation errors
-        print(f"launchopt: solver failure: {exc}", file=sys.stderr)
+        _say("solver failure: ", exc)
         return EXIT_FAILURE
     except OSError as exc:
-        print(f"launchopt: error: cannot write output: {exc}", file=sys.stderr)
+        _say("error: cannot write output: ", exc)
+        return EXIT_FAILURE
+    except MemoryError:
+        print("launchopt: error: out of memory (a log that large should have been refused or decimated: please report it)", file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as exc:  # noqa: BLE001 - last resort: a bug of ours, reported in one line
+        if os.environ.get("LAUNCHOPT_DEBUG"):
+            raise
+        _say("internal error: ", RuntimeError(f"{exc.__class__.__name__}: {exc} (a bug: please report it; set LAUNCHOPT_DEBUG=1 for the traceback)"))
         return EXIT_FAILURE

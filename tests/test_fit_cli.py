@@ -30,6 +30,13 @@ def _run(argv: list[str]) -> int:
     return cli_fit.run(args)
 
 
+def _written(folder: Path) -> list[str]:
+    """The files of an output folder, without launchopt's marker (launchopt.output.MARKER_NAME)."""
+    from launchopt.output import MARKER_NAME
+
+    return sorted(p.name for p in folder.iterdir() if p.name != MARKER_NAME)
+
+
 def test_example_through_the_cli(tmp_path, capsys):
     """The synthetic example (realistic, drifting GPS noise): the true values fall inside the 95 % intervals."""
     out = tmp_path / "fit"
@@ -37,7 +44,7 @@ def test_example_through_the_cli(tmp_path, capsys):
                  "--launch-elevation", "540", "--free", EXAMPLE_FREE])
     printed = capsys.readouterr().out
     assert code == 0, printed
-    assert sorted(p.name for p in out.iterdir()) == ["fit.json", "fit_correlation.png", "fit_residuals.png", "fit_samples.csv", "fit_trajectory.png"]
+    assert _written(out) == ["fit.json", "fit_correlation.png", "fit_residuals.png", "fit_samples.csv", "fit_trajectory.png"]
     summary = json.loads((out / "fit.json").read_text())
     assert summary["status"]["success"] and summary["status"]["ipopt_status"] == "Solve_Succeeded"
     assert summary["error_model"] == {"distance": "gauss_markov", "height": "gauss_markov", "envelope_temperature": "white"}
@@ -99,7 +106,7 @@ def test_small_log_quiet_no_plots_and_exit_codes(tmp_path, capsys):
     assert summary["error_model"] == {"distance": "white", "height": "white"}  # a CSV distance log states its zeros
     assert set(summary["parameters"]) == {"lift_coefficient", "drag_coefficient_lateral", "drag_coefficient_vertical"}
     assert summary["parameters"]["lift_coefficient"]["interval"][0] <= 0.25 <= summary["parameters"]["lift_coefficient"]["interval"][1]
-    assert sorted(p.name for p in out.iterdir()) == ["fit.json", "fit_samples.csv"]
+    assert _written(out) == ["fit.json", "fit_samples.csv"]
     # an existing, non-empty --out is refused without --force, replaced with it
     assert _run([str(log), "--scenario", scenario, "--out", str(out), "--quiet"]) == 2
     assert "output directory exists" in capsys.readouterr().err
