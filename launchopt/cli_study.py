@@ -5,19 +5,25 @@ Wired into :mod:`launchopt.cli` with ``add_parser(commands)`` and, for the
 other commands: 0 every point succeeded; 1 the study is complete but some
 points failed (their rows say why); 2 bad input (study file, arguments, an
 output directory that is busy or holds another study); 3 a worker or the
-cluster was lost, or a point hit an internal error; 130 interrupted (Ctrl-C).
-After 3 or 130 the finished rows are saved: run again with ``--resume``.
+cluster was lost, or a point hit an internal error; 130 interrupted (Ctrl-C),
+143 terminated (SIGTERM, handled like Ctrl-C: study.json says ``interrupted``).
+After 3, 130 or 143 the finished rows are saved: run again with ``--resume``.
+With ``--force`` the run writes into ``.DIR.launchopt-staging`` beside DIR and
+replaces DIR only when complete, so an interrupted forced run keeps the old
+DIR; ``--resume`` then continues in the staging folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
 import time
 
 __all__ = ["add_parser", "run"]
 
-EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 3, 130, 143
 
 _DESCRIPTION = """\
 Run a study: a scenario file with a 'study:' block that varies dotted scenario keys over a
@@ -33,8 +39,11 @@ exit codes:
   1    the study is complete, but some points failed (see their rows)
   2    bad input: study file, arguments, a busy --out without --resume/--force
   3    a worker or the cluster was lost, or a point hit an internal error
-  130  interrupted (Ctrl-C)
-after 3 or 130 the finished rows are kept: run the same command with --resume.
+  130  interrupted (Ctrl-C); 143 terminated (SIGTERM)
+after 3, 130 or 143 the finished rows are kept: run the same command with --resume.
+--force writes into .DIR.launchopt-staging beside DIR and replaces DIR (only a folder
+launchopt wrote) when the run completes; --resume continues an interrupted forced run there.
+on a Dask cluster, a study with no worker for 60 s fails with exit 3.
 """
 
 
@@ -50,10 +59,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("file", metavar="FILE", help="study YAML file (a scenario with a 'study:' block)")
     parser.add_argument("--out", metavar="DIR", required=True, help="output directory (new or empty, unless --resume or --force)")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: the CPU count; 1 runs in this process)")
+    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default and at most: the CPUs available; 1 runs in this process)")
     where.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler (needs launchopt[dask])")
     parser.add_argument("--resume", action="store_true", help="keep the rows already in DIR/results.csv and compute only the missing points")
-    parser.add_argument("--force", action="store_true", help="replace a non-empty output directory as a whole")
+    parser.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, when the run completes")
     parser.add_argument("--chunk-size", type=int, metavar="N", help="points per work unit (default: about 4 per worker, at most 64)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and nothing printed on success")
@@ -71,6 +80,12 @@ def run(args: argparse.Namespace) -> int:
         if value is not None and value < 1:
             print(f"launchopt: error: --{name.replace('_', '-')}: expected a whole number >= 1, got {value}", file=sys.stderr)
             return EXIT_BAD_INPUT
+    from .studies.execute import available_cpus
+
+    cpus = available_cpus()
+    if args.workers is not None and args.workers > cpus:
+        print(f"launchopt: notice: --workers {args.workers} capped at the {cpus} CPU(s) available", file=sys.stderr)
+        args.workers = cpus
     executor = None
     try:
         study = load_study(args.file)
@@ -79,19 +94,25 @@ def run(args: argparse.Namespace) -> int:
 
             executor = DaskExecutor(args.scheduler)
         start = time.perf_counter()
-        report = run_study(
-            study, args.out, executor=executor, workers=args.workers, resume=args.resume, force=args.force,
-            chunk_size=args.chunk_size, progress=False if args.quiet else None, figures=not args.no_plots,
-        )
+        with _terminate_as_interrupt():
+            report = run_study(
+                study, args.out, executor=executor, workers=args.workers, resume=args.resume, force=args.force,
+                chunk_size=args.chunk_size, progress=False if args.quiet else None, figures=not args.no_plots,
+            )
     except (ScenarioError, OutputExistsError, ResultsMismatchError) as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except ExecutionError as exc:
         print(f"launchopt: failure: {exc}", file=sys.stderr)
         return EXIT_FAILURE
-    except KeyboardInterrupt:
-        print(f"launchopt: interrupted; the finished points are in {args.out}/results.csv: run again with --resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:
+        from .output import staging_path
+
+        staging = staging_path(args.out)
+        where = f"{staging}/results.csv ({args.out} is unchanged until the run completes)" if (args.force or args.resume) and staging.is_dir() else f"{args.out}/results.csv"
+        how = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        print(f"launchopt: {how}; the finished points are in {where}: run again with --resume", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(exc, _Terminated) else EXIT_INTERRUPTED
     except LaunchoptError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -107,6 +128,29 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt: {report.internal_errors} point(s) hit an internal error (status internal_error in results.csv); please report it", file=sys.stderr)
         return EXIT_FAILURE
     return EXIT_OK if report.failures == 0 else EXIT_NOT_SUCCESSFUL
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C (the study saves its rows and says interrupted)."""
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """While running, SIGTERM raises :class:`_Terminated` (once; a second one is ignored during the cleanup)."""
+
+    def handler(signum, frame):
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise _Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: signals stay as they are
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def format_report(report, seconds: float) -> str:

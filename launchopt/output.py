@@ -209,13 +209,17 @@ def check_replaceable(path: str | Path, inputs: tuple = ()) -> None:
 
 
 def check_output_directory(path: str | Path, force: bool = False, inputs: tuple = (), hint: str = "choose another --out or pass --force to replace it") -> None:
-    """Refuse (OutputExistsError) an output folder that is busy without ``force``, or not replaceable with it."""
+    """Refuse (OutputExistsError) an output folder that is busy without ``force``, or not replaceable with it.
+
+    Checked under the parent folder's lock, so a concurrent writer's swap is never seen half done.
+    """
     path = _absolute(path)
-    if os.path.lexists(path) and (path.is_symlink() or not path.is_dir()):
-        raise OutputExistsError(f"{path}: exists and is not a directory")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise OutputExistsError(f"{path}: output directory exists and is not empty; {hint}")
-    check_replaceable(path, inputs)
+    with _locked(path.parent) if path.parent.is_dir() else contextlib.nullcontext():
+        if os.path.lexists(path) and (path.is_symlink() or not path.is_dir()):
+            raise OutputExistsError(f"{path}: exists and is not a directory")
+        if path.is_dir() and any(path.iterdir()) and not force:
+            raise OutputExistsError(f"{path}: output directory exists and is not empty; {hint}")
+        check_replaceable(path, inputs)
 
 
 @contextlib.contextmanager

@@ -49,8 +49,8 @@ def test_grid_yields_one_row_per_point_in_input_order_with_failures(base, tmp_pa
     assert len(failed) == 4 and all(r["balloon.inert_mass"] == "0.0" and r["status"] == "invalid_scenario" for r in failed)
     assert all("balloon.inert_mass" in r["message"] and r["max_height_m"] == "" for r in failed)
     ok = [r for r in rows if r["success"] == "True"]
-    assert {r["status"] for r in ok} == {"completed", "no_liftoff"} and all(r["max_height_m"] for r in ok)
-    assert {r["event_ground_contact"] for r in ok} == {"True", "False"}
+    assert {r["status"] for r in ok} == {"completed", "ground_contact", "no_liftoff"} and all(r["max_height_m"] for r in ok)
+    assert all((r["status"] == "ground_contact") == (r["event_ground_contact"] == "True") for r in ok)  # one meaning each
     assert (report.successes, report.failures, report.internal_errors) == (8, 4, 0)
     record = json.loads((tmp_path / "out" / "study.json").read_text())
     assert record["status"] == "complete" and record["counts"]["failures"] == 4 and record["counts"]["successes"] == 8
@@ -228,7 +228,7 @@ def test_a_failed_write_leaves_the_previous_results_whole(base, tmp_path, monkey
     with pytest.raises(OSError, match="No space"):
         write_results(out / "results.csv", rows, list(GRID))
     assert (out / "results.csv").read_bytes() == before
-    assert sorted(p.name for p in out.iterdir()) == ["results.csv", "study.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".launchopt-output.json", "results.csv", "study.json"]
 
 
 def test_busy_or_foreign_directories_are_refused(base, tmp_path):
@@ -240,12 +240,18 @@ def test_busy_or_foreign_directories_are_refused(base, tmp_path):
         run_study(study, out, workers=1, figures=False, progress=False)
     with pytest.raises(ResultsMismatchError, match="no study.json"):
         run_study(study, out, workers=1, resume=True, figures=False, progress=False)
-    assert (out / "notes.txt").read_text() == "mine"
-    run_study(study, out, workers=1, force=True, figures=False, progress=False)
-    assert not (out / "notes.txt").exists()
+    with pytest.raises(OutputExistsError, match="not written by launchopt"):  # --force replaces only launchopt's folders
+        run_study(study, out, workers=1, force=True, figures=False, progress=False)
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"] and (out / "notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder either
+    (out / "notes.txt").unlink()
+    run_study(study, out, workers=1, figures=False, progress=False)
     other = _study(base, {"grid": {"wind.speed": ["6 kn", "12 kn"]}})
     with pytest.raises(ResultsMismatchError, match="another study"):
         run_study(other, out, workers=1, resume=True, figures=False, progress=False)
+    run_study(other, out, workers=1, force=True, figures=False, progress=False)  # launchopt's own folder: replaced
+    assert [float(r["wind.speed"]) for r in _rows(out)] == [p["wind.speed"] for p in other.points]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def _raise_type_error(scenario, options):

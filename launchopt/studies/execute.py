@@ -7,14 +7,26 @@ function on the very same inputs, so they give identical rows; they differ
 only in where it runs. Built integrators are cached per process
 (:mod:`launchopt.simulate` caches them per model and grid), so each worker
 builds them once and reuses them, with new parameter values, for every point.
+
+No worker outlives its study: a local worker asks Linux for SIGKILL when its
+parent dies (``prctl(PR_SET_PDEATHSIG)``) and also watches its parent's pid
+each second (other systems), so a study killed with ``kill -9`` leaves no
+worker (nor multiprocessing's resource tracker, which ends when the last
+worker does); a study that stops early (an error, Ctrl-C, SIGTERM) kills its
+workers. On Dask, a study that has had no worker for ``no_worker_timeout``
+seconds (default :data:`NO_WORKER_TIMEOUT`) fails with :class:`ExecutionError`.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any, Iterator, Mapping, Protocol, Sequence
@@ -26,8 +38,11 @@ from .results import flatten, make_row
 from .tasks import EVENTS, load_task
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+#: Seconds a Dask study waits with no worker in the cluster before it fails (exit 3). [s]
+NO_WORKER_TIMEOUT = 60.0
 
-__all__ = ["available_cpus", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
+__all__ = ["available_cpus", "NO_WORKER_TIMEOUT", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
 
 
 def available_cpus() -> int:
@@ -163,6 +178,31 @@ def _one_thread_per_worker():
                 os.environ[name] = value
 
 
+def _die_with_parent(parent_pid: int) -> None:
+    """Initializer of a local worker: end it when the study's process ends, even by ``kill -9``."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the watch below still works
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the signal was asked for
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="launchopt-parent-watch", daemon=True).start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(1.0)
+    os._exit(1)
+
+
+def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Kill a pool's worker processes now (their chunks are lost; the finished rows are saved)."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            process.kill()
+
+
 class ProcessExecutor:
     """Run the chunks in ``workers`` local processes (``spawn``: safe with CasADi and threads)."""
 
@@ -176,7 +216,9 @@ class ProcessExecutor:
     def results(self, jobs: Sequence[ChunkJob]) -> Iterator[list[PointResult]]:
         context = multiprocessing.get_context("spawn")
         with _one_thread_per_worker():
-            pool = concurrent.futures.ProcessPoolExecutor(max_workers=min(self.workers, max(1, len(jobs))), mp_context=context)
+            pool = concurrent.futures.ProcessPoolExecutor(
+                max_workers=min(self.workers, max(1, len(jobs))), mp_context=context, initializer=_die_with_parent, initargs=(os.getpid(),)
+            )
             futures = [pool.submit(run_chunk, job) for job in jobs]
         finished = False
         try:
@@ -187,7 +229,9 @@ class ProcessExecutor:
                     raise ExecutionError("a worker process died; the finished points are saved: run again with --resume") from exc
             finished = True
         finally:
-            pool.shutdown(wait=finished, cancel_futures=True)
+            if not finished:  # an error, Ctrl-C or SIGTERM: do not wait for the running chunks
+                _kill_workers(pool)
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskExecutor:
@@ -199,11 +243,18 @@ class DaskExecutor:
         Scheduler address, e.g. ``"tcp://10.0.0.5:8786"``.
     client : distributed.Client, optional
         An existing client instead of an address (not closed here).
+    no_worker_timeout : float
+        Fail with :class:`ExecutionError` once the cluster has had no worker
+        for this long while chunks are left (a lost worker that is not
+        replaced). [s]
     """
 
     name = "dask"
 
-    def __init__(self, address: str | None = None, client: Any = None):
+    def __init__(self, address: str | None = None, client: Any = None, no_worker_timeout: float = NO_WORKER_TIMEOUT):
+        if not no_worker_timeout > 0.0:
+            raise ValueError(f"no_worker_timeout: expected a positive number of seconds, got {no_worker_timeout!r}")
+        self.no_worker_timeout = float(no_worker_timeout)
         try:
             import distributed
         except ImportError as exc:
@@ -223,14 +274,41 @@ class DaskExecutor:
 
     def results(self, jobs: Sequence[ChunkJob]) -> Iterator[list[PointResult]]:
         futures = [self.client.submit(run_chunk, job, pure=False) for job in jobs]
+        pending, alone_since = set(futures), None
+        poll = min(1.0, self.no_worker_timeout / 4.0)
         try:
-            for future in self._distributed.as_completed(futures):
+            while pending:
                 try:
-                    yield future.result()
-                except Exception as exc:  # noqa: BLE001 - KilledWorker, CommClosedError, ... from the cluster
-                    raise ExecutionError(f"the Dask cluster lost a chunk ({type(exc).__name__}: {exc}); the finished points are saved: run again with --resume") from exc
+                    done, pending = self._distributed.wait(pending, timeout=poll, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    done = set()
+                except Exception as exc:  # noqa: BLE001 - CommClosedError, OSError, ... from the cluster
+                    raise ExecutionError(f"the Dask cluster went away ({type(exc).__name__}: {exc}); the finished points are saved: run again with --resume") from exc
+                if done or self._workers_present():
+                    alone_since = None
+                elif alone_since is None:
+                    alone_since = time.monotonic()
+                for future in done:
+                    yield self._result(future)
+                if alone_since is not None and time.monotonic() - alone_since > self.no_worker_timeout:
+                    raise ExecutionError(
+                        f"the Dask cluster has had no worker for {self.no_worker_timeout:g} s; the finished points are saved: "
+                        "run again with --resume once workers are back"
+                    )
         finally:
             self.client.cancel(futures)
+
+    def _workers_present(self) -> bool:
+        try:
+            return bool(self.client.nthreads())
+        except Exception as exc:  # noqa: BLE001 - the scheduler is gone
+            raise ExecutionError(f"the Dask scheduler does not answer ({type(exc).__name__}: {exc}); the finished points are saved: run again with --resume") from exc
+
+    def _result(self, future) -> list[PointResult]:
+        try:
+            return future.result()
+        except Exception as exc:  # noqa: BLE001 - KilledWorker, CommClosedError, ... from the cluster
+            raise ExecutionError(f"the Dask cluster lost a chunk ({type(exc).__name__}: {exc}); the finished points are saved: run again with --resume") from exc
 
     def close(self) -> None:
         """Close the client if this executor opened it."""

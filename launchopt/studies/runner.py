@@ -8,6 +8,14 @@ killed outright loses at most the chunks finished since the last write;
 they belong to this study) and computes only the missing points.
 ``DIR/study.json`` records the study, package versions, the seed, counts,
 the event estimate and the timings of every run.
+
+``force=True`` never deletes before the end: a non-empty ``DIR`` is checked to
+be launchopt's (:func:`launchopt.output.check_replaceable`), the run writes
+into the staging folder ``.DIR.launchopt-staging`` beside it
+(:func:`launchopt.output.staging_path`), and only a complete run replaces
+``DIR`` with it. An interrupted forced run leaves ``DIR`` as it was and its
+progress in the staging folder; ``resume=True`` continues there when it
+exists (and then replaces ``DIR``), else in ``DIR`` itself.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ import collections
 import datetime
 import itertools
 import math
+import os
 import shutil
 import sys
 import time
@@ -23,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..output import OutputExistsError
+from ..output import MARKER_NAME, OutputExistsError, check_replaceable, hold_directory, read_marker, replace_directory, staging_path, write_marker
 from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, available_cpus
 from .quantity import EventEstimate, estimate_event
 from .results import (
@@ -124,18 +133,33 @@ def _now() -> str:
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
-def _prepare_directory(directory: Path, resume: bool, force: bool) -> None:
-    if directory.exists() and not directory.is_dir():
+def _directories(directory: Path, resume: bool, force: bool, source: str | None) -> tuple[Path, Path | None]:
+    """Where this run writes, and the folder it replaces at the end (None: it writes in place)."""
+    if os.path.lexists(directory) and (directory.is_symlink() or not directory.is_dir()):
         raise OutputExistsError(f"{directory}: exists and is not a directory")
+    staging = staging_path(directory)
+    inputs = (source,) if source else ()
+    if resume and staging.is_dir():
+        check_replaceable(directory, inputs)
+        return staging, directory  # an interrupted forced run: continue it, then replace
     busy = directory.is_dir() and any(directory.iterdir())
-    if busy and not resume:
-        if not force:
-            raise OutputExistsError(
-                f"{directory}: output directory exists and is not empty; pass --resume to continue the study in it, "
-                "--force to replace it, or choose another --out"
-            )
-        shutil.rmtree(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    if resume or not busy:
+        return directory, None
+    if not force:
+        raise OutputExistsError(
+            f"{directory}: output directory exists and is not empty; pass --resume to continue the study in it, "
+            "--force to replace it, or choose another --out"
+        )
+    check_replaceable(directory, inputs)  # refused now, before any work, not at the end
+    if os.path.lexists(staging):
+        if staging.is_symlink() or not staging.is_dir() or (any(staging.iterdir()) and read_marker(staging) is None):
+            raise OutputExistsError(f"{staging}: is in the way of the forced run's staging folder and was not written by launchopt")
+        with hold_directory(staging):  # not while another run writes into it
+            shutil.rmtree(staging)  # an earlier forced run's progress; --force starts again
+    return staging, directory
+
+
+def _clear_stale_temporaries(directory: Path) -> None:
     for stale in (*directory.glob(f".{RESULTS_NAME}-*"), *directory.glob(f".{STUDY_NAME}-*")):
         stale.unlink(missing_ok=True)  # temporary files of an atomic write that was killed
 
@@ -145,7 +169,7 @@ def _previous_rows(study: Study, directory: Path) -> tuple[dict, list]:
     record = read_study_json(directory / STUDY_NAME)
     results = directory / RESULTS_NAME
     if record is None:
-        if results.exists() or any(directory.iterdir()):
+        if results.exists() or any(p.name != MARKER_NAME for p in directory.iterdir()):
             raise ResultsMismatchError(f"{directory}: no {STUDY_NAME} to resume from; choose another --out or pass --force")
         return {}, []
     if record.get("study", {}).get("fingerprint") != study.fingerprint():
@@ -166,8 +190,7 @@ def _previous_rows(study: Study, directory: Path) -> tuple[dict, list]:
 def _choose_executor(executor: Executor | None, workers: int | None, missing: int, chunk_size: int | None) -> Executor:
     if executor is not None:
         return executor
-    if workers is None:
-        workers = available_cpus()
+    workers = available_cpus() if workers is None else min(workers, available_cpus())  # more processes than CPUs only slow down
     size = chunk_size or default_chunk_size(missing, workers)
     if workers <= 1 or missing <= size:
         return SerialExecutor()
@@ -217,11 +240,14 @@ def run_study(
         Where the chunks run. Default: ``workers`` local processes, or this
         process when ``workers`` is 1 or the work fits in one chunk.
     workers : int, optional
-        Local processes when no executor is given (default: the CPU count).
+        Local processes when no executor is given (default, and at most: the
+        CPUs this process may use).
     resume : bool
         Keep the rows of an earlier run of the same study; compute the rest.
     force : bool
-        Replace a non-empty ``directory`` as a whole.
+        Replace a non-empty ``directory`` that launchopt wrote, at the end of a
+        complete run (see the module docstring); until then the run writes
+        into :func:`launchopt.output.staging_path` of ``directory``.
     chunk_size : int, optional
         Points per chunk (default :func:`default_chunk_size`).
     progress : bool, optional
@@ -235,16 +261,40 @@ def run_study(
     Raises
     ------
     OutputExistsError
-        ``directory`` is busy and neither ``resume`` nor ``force`` is given.
+        ``directory`` is busy and neither ``resume`` nor ``force`` is given,
+        ``force`` may not replace it (not launchopt's, holds the study file),
+        or another run is writing into it.
     ResultsMismatchError
         ``resume`` into the results of another study.
     ExecutionError
         A worker or the cluster was lost (the finished rows are saved).
     """
     started, wall_start = _now(), time.perf_counter()
-    directory = Path(directory)
-    _prepare_directory(directory, resume, force)
-    rows, runs = _previous_rows(study, directory) if resume else ({}, [])
+    directory = Path(os.path.abspath(directory))
+    work, replaces = _directories(directory, resume, force, study.source)
+    work.mkdir(parents=True, exist_ok=True)
+    with hold_directory(work):
+        _clear_stale_temporaries(work)
+        rows, runs = _previous_rows(study, work) if resume else ({}, [])
+        reused = len(rows)
+        written = [RESULTS_NAME, STUDY_NAME, *(read_marker(work) or {}).get("files", [])]
+        write_marker(work, written)  # before the results, so even a killed run's folder is launchopt's
+        record = _compute(study, work, rows, runs, started, wall_start, executor, workers, chunk_size, progress, flush_seconds)
+        paths = _figures(study, work, rows, record) if figures else ()
+        write_marker(work, [*written, *(p.name for p in paths)])
+        if replaces is not None:
+            replace_directory(work, replaces, (study.source,) if study.source else ())
+            paths = tuple(directory / p.name for p in paths)
+    counts = _counts(study, rows)
+    return StudyReport(
+        study=study, directory=directory, rows=rows, computed=len(rows) - reused, reused=reused,
+        successes=counts["successes"], failures=counts["failures"], internal_errors=counts["internal_errors"],
+        by_status=counts["by_status"], estimate=counts["estimate"], figures=paths, record=record,
+    )
+
+
+def _compute(study, work, rows, runs, started, wall_start, executor, workers, chunk_size, progress, flush_seconds):
+    """Compute the missing points into ``work`` (rows and study.json saved as they come); returns the record."""
     reused = len(rows)
     missing = [i for i in range(len(study)) if i not in rows]
     chosen = _choose_executor(executor, workers, len(missing), chunk_size)
@@ -260,17 +310,17 @@ def run_study(
     input_keys = [key.path for key in study.keys]
     run = {"started": started, "executor": chosen.name, "workers": chosen.workers, "chunk_size": size, "chunks": len(sizes), "reused": reused}
     record: dict[str, Any] = {"study": study.describe(), "status": "running", "versions": package_versions(), "runs": runs + [run]}
+    point_seconds = 0.0
 
     def save(status: str) -> None:
-        write_results(directory / RESULTS_NAME, rows, input_keys)
+        write_results(work / RESULTS_NAME, rows, input_keys)
         counts = _counts(study, rows)
         estimate = counts.pop("estimate")
         run.update(computed=len(rows) - reused, wall_s=time.perf_counter() - wall_start, points_s=point_seconds, finished=_now())
         record.update(status=status, counts=counts, estimate=None if estimate is None else estimate.as_dict())
-        write_study_json(directory / STUDY_NAME, record)
+        write_study_json(work / STUDY_NAME, record)
 
-    point_seconds = 0.0
-    write_study_json(directory / STUDY_NAME, record)  # first the record, so a results file always has one
+    write_study_json(work / STUDY_NAME, record)  # first the record, so a results file always has one
     save("running")
     bar = _Progress(len(study), reused, progress, study.name[:30])
     last_write = time.monotonic()
@@ -282,7 +332,7 @@ def run_study(
                 point_seconds += result.seconds
             bar.update(len(results))
             if time.monotonic() - last_write >= flush_seconds:
-                write_results(directory / RESULTS_NAME, rows, input_keys)
+                write_results(work / RESULTS_NAME, rows, input_keys)
                 last_write = time.monotonic()
     except BaseException:
         stream.close()
@@ -292,21 +342,19 @@ def run_study(
         bar.close()
     stream.close()
     save("complete")
-    paths: tuple[Path, ...] = ()
-    if figures:
-        from .figures import write_study_figures
+    return record
 
-        figure_start = time.perf_counter()
-        paths = tuple(write_study_figures(study, rows, directory))
-        run["figures_s"] = time.perf_counter() - figure_start
-        record["figures"] = [p.name for p in paths]
-        skipped = [o for o in study.outputs if not any(o in row for row in rows.values())]
-        if skipped:
-            record["figures_skipped"] = {o: "no point has this summary field (misspelt, or every point failed)" for o in skipped}
-        write_study_json(directory / STUDY_NAME, record)
-    counts = _counts(study, rows)
-    return StudyReport(
-        study=study, directory=directory, rows=rows, computed=len(rows) - reused, reused=reused,
-        successes=counts["successes"], failures=counts["failures"], internal_errors=counts["internal_errors"],
-        by_status=counts["by_status"], estimate=counts["estimate"], figures=paths, record=record,
-    )
+
+def _figures(study: Study, work: Path, rows: dict, record: dict) -> tuple[Path, ...]:
+    """Write the study's figures into ``work`` and note them in study.json."""
+    from .figures import write_study_figures
+
+    figure_start = time.perf_counter()
+    paths = tuple(write_study_figures(study, rows, work))
+    record["runs"][-1]["figures_s"] = time.perf_counter() - figure_start
+    record["figures"] = [p.name for p in paths]
+    skipped = [o for o in study.outputs if not any(o in row for row in rows.values())]
+    if skipped:
+        record["figures_skipped"] = {o: "no point has this summary field (misspelt, or every point failed)" for o in skipped}
+    write_study_json(work / STUDY_NAME, record)
+    return paths
