@@ -6,7 +6,38 @@ so a caller can catch the package's errors without catching its bugs.
 
 from __future__ import annotations
 
+import reprlib
+import unicodedata
 from pathlib import Path
+
+
+def _short_repr() -> reprlib.Repr:
+    short = reprlib.Repr()  # keyword arguments need Python 3.12
+    short.maxstring, short.maxother, short.maxlist, short.maxdict, short.maxlevel = 60, 60, 4, 4, 3
+    return short
+
+
+#: repr of a given value cut short for a one-line message (a 100-KB text or a long list shows its start).
+brief = _short_repr().repr
+
+#: Line and paragraph separators: not control characters to unicodedata, but line breaks on a terminal.
+_SEPARATORS = frozenset("\u2028\u2029\x85")
+
+
+def printable(text: str) -> str:
+    """``text`` with its control and format characters shown as escapes.
+
+    ANSI escape sequences, NUL, line breaks, tabs, bidirectional overrides and
+    other characters of Unicode category C (and the line and paragraph
+    separators) become their Python escapes (``\\x1b``, ``\\n``, ``\\u202e``),
+    so a name or a message shown on a terminal is the text given, on one line.
+    Idempotent: the escapes are printable.
+    """
+    if text.isprintable():  # fast path: nothing to escape (isprintable is False for every character escaped below)
+        return text
+    return "".join(
+        c.encode("unicode_escape").decode("ascii") if c in _SEPARATORS or unicodedata.category(c)[0] == "C" else c for c in text
+    )
 
 
 class LaunchoptError(Exception):
@@ -30,6 +61,14 @@ class ParameterError(LaunchoptError, ValueError):
         self.message = message
 
 
+class ParameterTypeError(ParameterError, TypeError):
+    """A parameter is not of the type its field takes (a bool or a text for a number, a dict for a Burn).
+
+    Both a :class:`ParameterError` (the scenario reader maps it to a key path)
+    and a :class:`TypeError` (what a caller of the Python API expects).
+    """
+
+
 class ScenarioError(LaunchoptError, ValueError):
     """A scenario file is invalid.
 
@@ -38,9 +77,9 @@ class ScenarioError(LaunchoptError, ValueError):
     """
 
     def __init__(self, message: str, file: str | Path | None = None, key_path: str | None = None):
-        self.file = None if file is None else str(file)
-        self.key_path = key_path
-        self.message = message
+        self.file = None if file is None else printable(str(file))
+        self.key_path = None if key_path is None else printable(str(key_path))
+        self.message = printable(str(message))
         where = ": ".join(part for part in (self.file, key_path) if part)
         super().__init__(f"{where}: {message}" if where else message)
 

@@ -4,6 +4,12 @@ Nothing here knows about YAML or units: :mod:`launchopt.scenario` converts a
 file into these objects, and every other module takes them as they are. Each
 dataclass checks its own ranges and raises :class:`~launchopt.errors.ParameterError`
 naming the field, so the YAML layer can map the field back to a key path.
+
+:class:`Scenario` and :func:`check_physical_bounds` add the physical bounds
+that need several sections, over the heights the flight can reach (README,
+"Physical bounds"): the wind from the release height to the ceiling, the
+distortion laws and the accelerations up to the largest slip speed those
+winds allow, and the name's length.
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from enum import Enum
 
 from .atmosphere import air_density, density_altitude, pressure_altitude
 from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
-from .errors import ParameterError
+from .errors import ParameterError, ParameterTypeError, brief, printable
 from .obstacles import ClearanceRequirement, Obstacle
 from .settings import OptimizeSettings
 from .contact import damping_ratio_for_restitution
@@ -38,13 +44,16 @@ __all__ = [
     "Distortion",
     "AfterContact",
     "Ground",
+    "check_physical_bounds",
 ]
 
 
+
+
 def _check(name: str, value: float, low: float, high: float, unit: str = "", *, low_open: bool = False) -> None:
-    """Raise ParameterError unless ``value`` is a finite number in the range."""
+    """Raise ParameterError unless ``value`` is a finite number in the range (ParameterTypeError: not a number)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(name, f"expected a number, got {value!r}")
+        raise ParameterTypeError(name, f"expected a number, got {brief(value)}")
     if not math.isfinite(value):
         raise ParameterError(name, f"expected a finite number, got {value!r}")
     below = value <= low if low_open else value < low
@@ -53,9 +62,35 @@ def _check(name: str, value: float, low: float, high: float, unit: str = "", *, 
         raise ParameterError(name, f"expected a value in {bracket}{low:g}, {high:g}] {unit}, got {value:g} {unit}")
 
 
+#: The equatorial diameter lies between these multiples of the diameter of the sphere of the
+#: envelope's volume, (6 V / pi)^(1/3). A natural-shape envelope is 0.9-1.0 times it (V = 0.52-0.75
+#: D^3; case U's 18 m for 3,000 m^3 is 1.005). Half is a cylinder 5.3 diameters tall, twice an
+#: ellipsoid an eighth as thick as it is wide: beyond any envelope flown, special shapes included.
+DIAMETER_TO_SPHERE = (0.5, 2.0)
+#: Least inert mass per envelope area: the fabric alone. 5 g/m^2 is a quarter of a sky lantern's
+#: tissue paper (about 20 g/m^2) and under a tenth of the coated ripstop nylon of hot-air envelopes
+#: (50-65 g/m^2), taken over the least area that holds the volume, the sphere's
+#: (pi^(1/3) (6 V)^(2/3); the isoperimetric inequality). [kg/m^2]
+MIN_FABRIC_AREAL_MASS = 0.005
+#: Greatest inert mass per envelope volume: the densest air of the Site range (110 kPa, 200 K:
+#: 1.92 kg/m^3) rounded up; a heavier balloon could not lift even with a vacuum inside. [kg/m^3]
+MAX_INERT_MASS_PER_VOLUME = 2.0
+
+
+def sphere_diameter(volume: float) -> float:
+    """Diameter of the sphere of ``volume``, (6 V / pi)^(1/3). [m]"""
+    return (6.0 * volume / math.pi) ** (1.0 / 3.0)
+
+
 @dataclass(frozen=True)
 class Balloon:
-    """Envelope geometry, inert mass and aerodynamic coefficients (paper Eqs. 1-4)."""
+    """Envelope geometry, inert mass and aerodynamic coefficients (paper Eqs. 1-4).
+
+    Besides each field's range, the diameter must fit the volume
+    (:data:`DIAMETER_TO_SPHERE`) and the inert mass must be at least the
+    lightest fabric over the sphere's area (:data:`MIN_FABRIC_AREAL_MASS`) and
+    at most :data:`MAX_INERT_MASS_PER_VOLUME` per m^3.
+    """
 
     envelope_volume: float  #: Envelope volume V_B. [m^3]
     inert_mass: float  #: Inert mass m_B: envelope, basket, burners, fuel, crew. [kg]
@@ -73,6 +108,26 @@ class Balloon:
         _check("drag_coefficient_lateral", self.drag_coefficient_lateral, 0.0, 5.0, "")
         _check("drag_coefficient_vertical", self.drag_coefficient_vertical, 0.0, 5.0, "")
         _check("virtual_mass_coefficient", self.virtual_mass_coefficient, 0.0, 2.0, "")
+        self._check_proportions()
+
+    def _check_proportions(self) -> None:
+        volume, sphere = self.envelope_volume, sphere_diameter(self.envelope_volume)
+        low, high = (factor * sphere for factor in DIAMETER_TO_SPHERE)
+        if not low <= self.envelope_diameter <= high:
+            raise ParameterError(
+                "envelope_diameter",
+                f"expected an equatorial diameter in [{low:.3g}, {high:.3g}] m for a {volume:.4g} m^3 envelope "
+                f"(half to twice the {sphere:.3g}-m sphere of that volume), got {self.envelope_diameter:.4g} m",
+            )
+        fabric = MIN_FABRIC_AREAL_MASS * math.pi * sphere**2
+        heaviest = MAX_INERT_MASS_PER_VOLUME * volume
+        if not fabric <= self.inert_mass <= heaviest:
+            raise ParameterError(
+                "inert_mass",
+                f"expected an inert mass in [{fabric:.3g}, {heaviest:.3g}] kg for a {volume:.4g} m^3 envelope "
+                f"(at least {1000 * MIN_FABRIC_AREAL_MASS:g} g/m^2 of fabric over the sphere's {math.pi * sphere**2:.3g} m^2, "
+                f"at most {MAX_INERT_MASS_PER_VOLUME:g} kg/m^3), got {self.inert_mass:.4g} kg",
+            )
 
     @property
     def reference_area(self) -> float:
@@ -233,6 +288,14 @@ class Burners:
         _check("power", self.power, 0.0, 2.0e7, "W", low_open=True)
         _check("efficiency", self.efficiency, 0.0, 1.0, low_open=True)
         _check("fuel_heating_value", self.fuel_heating_value, 1.0e6, 1.5e8, "J/kg", low_open=True)
+        if not isinstance(self.schedule, (tuple, list)):
+            raise ParameterTypeError("schedule", f"expected a tuple of launchopt.params.Burn, got {type(self.schedule).__name__} {brief(self.schedule)}")
+        for index, burn in enumerate(self.schedule):
+            if not isinstance(burn, Burn):
+                raise ParameterTypeError(
+                    f"schedule[{index}]", f"expected a launchopt.params.Burn(start, end, burners), got {type(burn).__name__} {brief(burn)}"
+                )
+        object.__setattr__(self, "schedule", tuple(self.schedule))  # frozen: a list given is kept as a tuple
         for index, burn in enumerate(self.schedule):
             if burn.burners > self.count:
                 raise ParameterError(f"schedule[{index}].burners", f"expected at most the {self.count} installed burners, got {burn.burners}")
@@ -384,6 +447,9 @@ class SimulationSettings:
     step: float = 0.1  #: Fixed step (rk*, euler) and output sampling (all methods). [s]
     rtol: float = 1e-9  #: Relative tolerance of cvodes. [-]
     atol: float = 1e-9  #: Absolute tolerance of cvodes (states in SI). [-]
+    #: Ceiling: the highest basket height the flight is taken to reach, up to which the scenario's
+    #: physical bounds are checked; None: 2 km above the release (:attr:`Scenario.ceiling`). [m]
+    max_height: float | None = None
 
     def __post_init__(self):
         _check("duration", self.duration, 0.0, 3600.0, "s", low_open=True)
@@ -396,6 +462,8 @@ class SimulationSettings:
             raise ParameterError("step", f"expected at most 1e6 steps, got duration/step = {self.duration / self.step:.3g}")
         _check("rtol", self.rtol, 1e-14, 1e-2, "")
         _check("atol", self.atol, 1e-14, 1e-2, "")
+        if self.max_height is not None:
+            _check("max_height", self.max_height, 0.0, 20000.0, "m", low_open=True)
 
     @property
     def n_steps(self) -> int:
@@ -403,9 +471,35 @@ class SimulationSettings:
         return max(1, math.ceil(self.duration / self.step - 1e-9))
 
 
+#: Ceiling of the flight above the release height without ``simulation.max_height``. [m]
+DEFAULT_CEILING_ABOVE_RELEASE = 2000.0
+#: Greatest wind speed at any height from the release to the ceiling. 60 m/s (117 kn) is nearly
+#: twice hurricane force (32.7 m/s, Beaufort 12), beyond the sustained winds of all but the
+#: strongest tropical cyclones in the lowest 2 km; it is also Mach 0.18, inside the Mach 0.3 up
+#: to which the model's incompressible dynamic pressure holds. The same bound as Wind.speed. [m/s]
+MAX_WIND_SPEED = 60.0
+#: Greatest acceleration, in g, at release and at the largest slip speed the winds allow. A
+#: certified envelope carries a limit load factor of 1.4 (14 CFR 31.23) times a safety factor of
+#: 5 (CS 31HB.25): 7 g breaks it; the model's rigid envelope with constant coefficients means
+#: nothing beyond. Case U released into the 60-m/s wind bound: 8 g.
+MAX_ACCELERATION_G = 10.0
+#: Longest scenario name, in characters (control characters count as their escapes): names
+#: are shown in titles and on the terminal; 200 fits a title line and any honest description.
+MAX_NAME_LENGTH = 200
+
+
 @dataclass(frozen=True)
 class Scenario:
-    """Everything that defines one launch; built by :func:`launchopt.load_scenario`."""
+    """Everything that defines one launch; built by :func:`launchopt.load_scenario`.
+
+    Besides the sections' own checks, the wind is bounded
+    (:data:`MAX_WIND_SPEED`) over the heights the flight can reach, from the
+    release height to :attr:`ceiling`, and so is the volume loss of distortion
+    up to the largest slip speed those winds allow (:attr:`largest_slip`);
+    :func:`check_physical_bounds` adds the bounds that read the balloon.
+    ``name`` is at most :data:`MAX_NAME_LENGTH` characters, its control
+    characters kept as escapes (:func:`launchopt.errors.printable`).
+    """
 
     balloon: Balloon
     site: Site
@@ -427,7 +521,25 @@ class Scenario:
         margin = self.optimize.clearance_margin if self.optimize is not None else 0.0
         return ClearanceRequirement(tuple(self.obstacles), margin)
 
+    @property
+    def ceiling(self) -> float:
+        """The highest basket height the flight is taken to reach: ``simulation.max_height``, or 2 km above the release. [m]"""
+        return _ceiling(self.launch, self.simulation)
+
+    @property
+    def wind_extremes(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(height, speed) of the least and of the greatest wind from the release height to the ceiling. [m], [m/s]"""
+        from .wind import speed_range  # the profiles' expressions live in wind.py, which builds on Wind
+
+        return speed_range(self.wind, self.launch.height, self.ceiling)
+
+    @property
+    def largest_slip(self) -> float:
+        """A bound on the slip speed |u| over the flight below the ceiling (:func:`_largest_slip`). [m/s]"""
+        return _largest_slip(self.wind_extremes, self.launch)
+
     def __post_init__(self):
+        self._check_name()
         self.clearance  # noqa: B018 - validates: sorted, not overlapping, distinct names
         for burn in self.burners.schedule:
             if burn.end > self.simulation.duration + 1e-9:
@@ -435,16 +547,149 @@ class Scenario:
                     "burners.schedule",
                     f"expected burns within the {self.simulation.duration:g}-s horizon, got one ending at {burn.end:g} s",
                 )
-        largest_slip = max(self.wind.speed, self.wind.sheltered_speed) + abs(self.launch.ground_speed)
-        if self.distortion.volume_loss_per_slip * largest_slip > 0.5:
+        # Never balloon, thermal or ground here: simulate_many's points that change only those skip
+        # these checks (studies/points.py); the bounds that read them are check_physical_bounds.
+        launch, site, distortion = self.launch, self.site, self.distortion
+        largest_slip = _largest_slip(_extremes(_check_wind(self.wind, launch, self.simulation)), launch)
+        if distortion.volume_loss_per_slip * largest_slip > 0.5:
             raise ParameterError(
                 "distortion.volume_loss_per_slip",
                 f"expected a volume loss below 50 % at the largest slip speed {largest_slip:.2f} m/s, "
-                f"got {100 * self.distortion.volume_loss_per_slip * largest_slip:.0f} %",
+                f"got {100 * distortion.volume_loss_per_slip * largest_slip:.0f} %",
             )
-        if self.launch.envelope_temperature < self.site.temperature:
+        if launch.envelope_temperature < site.temperature:
             raise ParameterError(
                 "envelope_temperature",
-                f"expected an envelope temperature at or above ambient ({self.site.temperature:.2f} K), "
-                f"got {self.launch.envelope_temperature:.2f} K",
+                f"expected an envelope temperature at or above ambient ({site.temperature:.2f} K), "
+                f"got {launch.envelope_temperature:.2f} K",
             )
+
+    def _check_name(self) -> None:
+        name = self.name
+        if not isinstance(name, str) or not name.strip():
+            raise ParameterError("name", f"expected a non-empty text, got {brief(name)}")
+        shown = printable(name)
+        if len(shown) > MAX_NAME_LENGTH:
+            raise ParameterError(
+                "name", f"expected a name of at most {MAX_NAME_LENGTH} characters (control characters count as their escapes), got {len(shown)}"
+            )
+        if shown is not name:
+            object.__setattr__(self, "name", shown)
+
+
+# The scenario's physical bounds take the sections as arguments: simulate_many runs them on a view
+# of the base scenario for every point, where each attribute read costs a lookup.
+def _ceiling(launch: Launch, simulation: SimulationSettings) -> float:
+    given = simulation.max_height
+    return launch.height + DEFAULT_CEILING_ABOVE_RELEASE if given is None else given
+
+
+def _largest_slip(extremes, launch: Launch) -> float:
+    """A bound on |u| from the wind's extremes below the ceiling and the release ground speed. [m/s]
+
+    The ground speed moves only toward the wind at the balloon's height (drag)
+    or toward 0 (ground friction), so it stays between the least and the
+    greatest of those winds, 0 and the release ground speed; so does the wind,
+    and |u| = |w - v_x| is at most their span.
+    """
+    (_, least), (_, greatest) = extremes
+    speeds = (least, greatest, 0.0, launch.ground_speed)
+    return max(speeds) - min(speeds)
+
+
+def _extremes(samples):
+    return min(samples, key=lambda hw: hw[1]), max(samples, key=lambda hw: hw[1])
+
+
+def _check_wind(wind: Wind, launch: Launch, simulation: SimulationSettings):
+    """The wind sampled from the release height (first) to the ceiling, every sample at most MAX_WIND_SPEED."""
+    from .wind import speed_samples  # the profiles' expressions live in wind.py, which builds on Wind
+
+    release, ceiling = launch.height, _ceiling(launch, simulation)
+    if ceiling < release:
+        raise ParameterError("simulation.max_height", f"expected a ceiling at or above the release height {release:g} m, got {ceiling:g} m")
+    samples = speed_samples(wind, release, ceiling)
+    height, speed = max(samples, key=lambda hw: abs(hw[1]))
+    if abs(speed) > MAX_WIND_SPEED:
+        raise ParameterError(
+            "wind",
+            f"expected a wind of at most {MAX_WIND_SPEED:g} m/s at every height the flight can reach ({release:g} to "
+            f"{ceiling:g} m; simulation.max_height sets the ceiling), got {speed:.3g} m/s at {height:.4g} m "
+            f"({wind.profile.value} profile)",
+        )
+    return samples
+
+
+def check_physical_bounds(scenario: Scenario) -> None:
+    """The physical bounds of a scenario that read its balloon, besides Scenario's own checks.
+
+    Each distortion law within its quantity's range up to the largest slip
+    speed, and the accelerations at release and at that slip at most
+    :data:`MAX_ACCELERATION_G`. Run where a scenario is read
+    (:func:`launchopt.scenario.scenario_from_dict`, so every file and every
+    study point); not in ``Scenario.__post_init__``, so that the points of
+    :func:`launchopt.simulate_many` that change only balloon coefficients keep
+    skipping the cross-section checks.
+
+    Raises
+    ------
+    ParameterError
+        Naming the key path (``distortion.lift_per_slip``, ``balloon``).
+    """
+    launch = scenario.launch
+    samples = _check_wind(scenario.wind, launch, scenario.simulation)
+    largest_slip = _largest_slip(_extremes(samples), launch)
+    _check_distortion_laws(scenario.balloon, scenario.thermal, scenario.distortion, largest_slip)
+    release_slip = abs(samples[0][1] - launch.ground_speed)
+    _check_accelerations(scenario.balloon, scenario.site, launch, scenario.distortion, release_slip, largest_slip)
+
+
+def _check_distortion_laws(balloon: Balloon, thermal: Thermal, d: Distortion, largest_slip: float) -> None:
+    """Each distortion law, linear in |u|, within its quantity's range from |u| = 0 to the largest slip."""
+    laws = (
+        ("lateral_drag_per_slip", "C_Dx", balloon.drag_coefficient_lateral, d.lateral_drag_per_slip, 5.0),
+        ("vertical_drag_per_slip", "C_Dz", balloon.drag_coefficient_vertical, d.vertical_drag_per_slip, 5.0),
+        ("lift_per_slip", "C_L", balloon.lift_coefficient, d.lift_per_slip, 5.0),
+        ("heat_loss_per_slip", "U", thermal.heat_loss_coefficient, d.heat_loss_per_slip, 500.0),
+    )
+    for name, symbol, base, slope, high in laws:
+        value = base + slope * largest_slip
+        if slope and not 0.0 <= value <= high:
+            raise ParameterError(
+                f"distortion.{name}",
+                f"expected {symbol} + k |u| in [0, {high:g}] up to the largest slip speed {largest_slip:.3g} m/s, got {value:.4g}",
+            )
+
+
+def _check_accelerations(balloon: Balloon, site: Site, launch: Launch, distortion: Distortion, release_slip: float, largest_slip: float) -> None:
+    """The accelerations at release and at the largest slip, each at most MAX_ACCELERATION_G."""
+    limit = MAX_ACCELERATION_G * site.gravity
+    for slip, where in ((release_slip, "at release"), (largest_slip, "at the largest slip speed below the ceiling")):
+        acceleration, mass = acceleration_at_slip(balloon, site, launch, distortion, slip)
+        if acceleration > limit:
+            raise ParameterError(
+                "balloon",
+                f"expected an acceleration of at most {MAX_ACCELERATION_G:g} g, got {acceleration / site.gravity:.3g} g "
+                f"{where} (slip {slip:.3g} m/s; drag and lift over the {mass:.3g}-kg inertial mass)",
+            )
+
+
+def acceleration_at_slip(balloon: Balloon, site: Site, launch: Launch, distortion: Distortion, slip: float) -> tuple[float, float]:
+    """|acceleration| of the balloon at slip speed ``slip``, at the release state otherwise, and its inertial mass.
+
+    The model's Eqs. (1)-(4) (:func:`launchopt.model.build_model`) at one state off the ground,
+    with the distortion laws at |u| = ``slip``; tests/test_physical_bounds.py compares it with
+    the model's accel_x and accel_z. [m/s^2], [kg]
+    """
+    b, d = balloon, distortion
+    volume = b.envelope_volume * max(0.5, 1.0 - d.volume_loss_per_slip * slip)
+    rho_a = air_density(site.pressure, site.temperature, site.gas_constant)
+    rho_g = air_density(site.pressure, launch.envelope_temperature, site.gas_constant)
+    mass = rho_g * volume + b.virtual_mass_coefficient * rho_a * volume + b.inert_mass
+    dynamic_area = 0.5 * rho_a * b.reference_area
+    drag_lateral = dynamic_area * (b.drag_coefficient_lateral + d.lateral_drag_per_slip * slip) * slip * slip
+    aero_lift = dynamic_area * (b.lift_coefficient + d.lift_per_slip * slip) * slip * slip
+    vz = launch.vertical_speed
+    drag_vertical = -dynamic_area * (b.drag_coefficient_vertical + d.vertical_drag_per_slip * slip) * vz * abs(vz)
+    vertical = site.gravity * volume * (rho_a - rho_g) - b.inert_mass * site.gravity + aero_lift + drag_vertical
+    return math.hypot(drag_lateral, vertical) / mass, mass

@@ -9,13 +9,15 @@ aliases are refused.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from .atmosphere import isa_pressure, isa_temperature, pressure_altitude
-from .errors import ParameterError, ScenarioError
+from .errors import ParameterError, ScenarioError, brief, printable
 from .obstacles import Obstacle
 from .params import (
+    MAX_NAME_LENGTH,
     AfterContact,
     Balloon,
     Burn,
@@ -31,6 +33,7 @@ from .params import (
     ThermalModel,
     Wind,
     WindProfile,
+    check_physical_bounds,
 )
 from .schema import BURN_SCHEMA, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, check_keys
 from .settings import OptimizeSettings, OptimizeTask
@@ -52,16 +55,21 @@ def load_scenario(path: str | Path) -> Scenario:
     ------
     ScenarioError
         Anything wrong with the file, with the file and key path in the message.
+    TypeError
+        ``path`` is not a str or path-like.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"load_scenario: expected the path of a scenario file (str or pathlib.Path) as 'path', got {type(path).__name__} {brief(path)}")
     data = read_yaml(path)
-    return scenario_from_dict(data, source=str(path), default_name=Path(path).stem)
+    stem = printable(Path(path).stem)  # the default name: a file's name is text of any length the file system allows
+    return scenario_from_dict(data, source=str(path), default_name=stem if len(stem) <= MAX_NAME_LENGTH else stem[: MAX_NAME_LENGTH - 1] + "…")
 
 
 def _section(data: Mapping, name: str, source: str | None) -> dict[str, Any]:
     """Validated section: unknown/missing keys checked, values converted to SI."""
     raw = data.get(name, {})
     if name in data and not isinstance(raw, dict):
-        raise ScenarioError(f"expected a mapping of keys, got {type(raw).__name__} {raw!r}", source, name)
+        raise ScenarioError(f"expected a mapping of keys, got {type(raw).__name__} {brief(raw)}", source, name)
     raw = raw or {}
     schema = SCHEMA[name]
     check_keys(raw, schema, f"{name}.", source)
@@ -73,20 +81,18 @@ def _convert(spec, value: Any, source: str | None, path: str) -> Any:
     if spec.unit is None:  # structured value, handled by the caller
         return value
     if spec.text:
-        if not isinstance(value, str) or not value.strip():
-            raise ScenarioError(f"expected a non-empty text, got {value!r}", source, path)
-        return value
+        return _text(value, source, path)
     if spec.integer:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"expected a whole number, got {value!r}", source, path)
+            raise ScenarioError(f"expected a whole number, got {brief(value)}", source, path)
         return value
     if spec.boolean:
         if not isinstance(value, bool):
-            raise ScenarioError(f"expected true or false, got {value!r}", source, path)
+            raise ScenarioError(f"expected true or false, got {brief(value)}", source, path)
         return value
     if spec.choices:
         if not isinstance(value, str) or value.lower() not in spec.choices:
-            raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {value!r}", source, path)
+            raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {brief(value)}", source, path)
         return value.lower()
     try:
         return to_si(value, spec.unit)
@@ -94,15 +100,29 @@ def _convert(spec, value: Any, source: str | None, path: str) -> Any:
         raise ScenarioError(str(exc), source, path) from None
 
 
+def _text(value: Any, source: str | None, path: str) -> str:
+    """A text key (a name): non-empty, control characters as escapes, at most MAX_NAME_LENGTH characters."""
+    if not isinstance(value, str) or not value.strip():
+        raise ScenarioError(f"expected a non-empty text, got {brief(value)}", source, path)
+    shown = printable(value)
+    if len(shown) > MAX_NAME_LENGTH:
+        raise ScenarioError(
+            f"expected a text of at most {MAX_NAME_LENGTH} characters (control characters count as their escapes), "
+            f"got {len(shown)} starting {brief(shown[:40])}",
+            source, path,
+        )
+    return shown
+
+
 def _blocks(raw: Any, schema: Mapping, path: str, example: str, factory: Callable, source: str | None, defaults=None) -> tuple:
     """A list of mappings (burns, obstacles), each checked against ``schema`` and built by ``factory``."""
     if not isinstance(raw, list):
-        raise ScenarioError(f"expected a list such as [{example}], got {raw!r}", source, path)
+        raise ScenarioError(f"expected a list such as [{example}], got {brief(raw)}", source, path)
     items = []
     for index, item in enumerate(raw):
         where = f"{path}[{index}]"
         if not isinstance(item, dict):
-            raise ScenarioError(f"expected a mapping such as {example}, got {item!r}", source, where)
+            raise ScenarioError(f"expected a mapping such as {example}, got {brief(item)}", source, where)
         check_keys(item, schema, f"{where}.", source)
         values = {**(defaults or {}), **{key: _convert(schema[key], value, source, f"{where}.{key}") for key, value in item.items()}}
         try:
@@ -132,9 +152,7 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
     for name in REQUIRED_SECTIONS:
         if name not in data:
             raise ScenarioError(f"missing required section {name!r}", source, name)
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name.strip():
-        raise ScenarioError(f"expected a non-empty text, got {name!r}", source, "name")
+    name = _text(data.get("name", default_name), source, "name")
 
     balloon = _build(Balloon, _section(data, "balloon", source), "balloon", data, source)
     site = _site(_section(data, "site", source), data, source)
@@ -165,11 +183,13 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
             optimize_values["task"] = OptimizeTask(optimize_values["task"])
         optimize = _build(OptimizeSettings, optimize_values, "optimize", data, source)
     try:
-        return Scenario(
+        scenario = Scenario(
             balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, thermal=thermal,
             burners=burners, distortion=distortion, ground=ground, obstacles=obstacles, optimize=optimize,
             name=name.strip(), source=source,
         )
+        check_physical_bounds(scenario)
+        return scenario
     except ParameterError as exc:
         scenario_fields = {"obstacles": "obstacles", "margin": "optimize.clearance_margin", "envelope_temperature": "launch.envelope_temperature"}
         raise ScenarioError(exc.message, source, scenario_fields.get(exc.field, exc.field)) from None

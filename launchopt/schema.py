@@ -107,6 +107,7 @@ SCHEMA: dict[str, Any] = {
         "step": _q("s"),
         "rtol": _q(""),
         "atol": _q(""),
+        "max_height": _q("m"),
     },
 }
 OBSTACLE_SCHEMA = {"name": Key(text=True, required=True), "distance": _q("m", True), "width": _q("m"), "height": _q("m", True)}

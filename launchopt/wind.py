@@ -14,17 +14,24 @@ Profiles (``w`` is ``wind_speed``, h the reading height):
   smooth max (so the NLPs see no kink) and constant wind below ``min_height``;
 - ``shelter``: sheltered_speed + (w - sheltered_speed) (1 + tanh((h - shelter_height) / width)) / 2,
   a smooth step of width ``transition_width`` at the top of the sheltered layer.
+
+Every profile is monotone in the height (a constant, a line, a power with a
+non-negative exponent of a smooth max, a tanh step), so over a range of
+heights its extremes are at the two ends; :func:`speed_range` evaluates the
+profile's own expression there and at heights in between (:func:`speed_samples`,
+a guard for a profile that is not monotone).
 """
 
 from __future__ import annotations
 
+import functools
 from typing import Mapping
 
 import casadi as ca
 
 from .params import Wind, WindProfile
 
-__all__ = ["parameter_names", "parameter_value", "parameter_values", "speed_expression"]
+__all__ = ["parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_range"]
 
 _PARAMETERS: dict[WindProfile, tuple[str, ...]] = {
     WindProfile.UNIFORM: ("wind_speed", "wind_height_offset"),
@@ -90,3 +97,53 @@ def speed_expression(profile: WindProfile, height, parameters: Mapping[str, ca.S
         blend = 0.5 * (1.0 + ca.tanh((h - parameters["wind_shelter_height"]) / parameters["wind_transition_width"]))
         return low + (w - low) * blend
     raise NotImplementedError(f"wind profile {profile.value}")  # pragma: no cover - enum is closed
+
+
+def speed(wind: Wind, height: float) -> float:
+    """Wind speed at the basket height ``height``, from the profile's own expression. [m/s]
+
+    Parameters
+    ----------
+    wind : Wind
+        The wind (its profile and parameters).
+    height : float
+        Height of the basket floor above the ground z (the wind is read at
+        z + ``wind.height_offset``). [m]
+    """
+    return float(speed_expression(wind.profile, float(height), parameter_values(wind)))
+
+
+@functools.lru_cache(maxsize=256)
+def speed_samples(wind: Wind, low: float, high: float, samples: int = 5) -> tuple[tuple[float, float], ...]:
+    """The wind at evenly spaced basket heights from ``low`` to ``high``, both included.
+
+    Parameters
+    ----------
+    wind : Wind
+        The wind.
+    low, high : float
+        The range of basket heights z, e.g. from the release height to the
+        ceiling of the flight. [m]
+    samples : int
+        Heights evaluated (exact extremes for the monotone profiles; see the
+        module docstring).
+
+    Returns
+    -------
+    tuple of (height, speed)
+        In height order, the first at ``low``. [m], [m/s]
+
+    Notes
+    -----
+    Cached per argument (a Wind is a frozen, hashable dataclass): the points of
+    a batch that do not change the wind share the base's samples.
+    """
+    parameters = parameter_values(wind)
+    heights = [low + (high - low) * k / (samples - 1) for k in range(samples)]
+    return tuple((height, float(speed_expression(wind.profile, height, parameters))) for height in heights)
+
+
+def speed_range(wind: Wind, low: float, high: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(height, speed) where the wind is least and where it is greatest over the basket heights [low, high]. [m], [m/s]"""
+    values = speed_samples(wind, low, high)
+    return min(values, key=lambda hw: hw[1]), max(values, key=lambda hw: hw[1])

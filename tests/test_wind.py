@@ -35,7 +35,9 @@ class Probe:
 
     def __init__(self, case_u, wind: Wind):
         self.model = build_model(ModelOptions(wind_profile=wind.profile))
-        self.scenario = replace(case_u, wind=wind)
+        # The ceiling at 100 m covers the heights probed here: the scenario bounds the wind up to it
+        # (a 0.2 1/s shear passes the 60 m/s bound at 285 m, below the default 2 km ceiling).
+        self.scenario = replace(case_u, wind=wind, simulation=replace(case_u.simulation, max_height=100.0))
         self.p = self.model.parameters(self.scenario)
         x = ca.SX.sym("x", self.model.n_states)
         w = self.model.outputs(x, 0.0, self.p)[OUTPUT_NAMES.index("wind_speed")]
@@ -199,7 +201,9 @@ def test_zero_slip_climb_in_a_linear_profile_simulated(case_u):
     gradient, z0, vz0 = 0.05, 20.0, 1.0
     wind = Wind(speed=3.0, profile=WindProfile.LINEAR, gradient=gradient)
     launch = replace(case_u.launch, height=z0, vertical_speed=vz0, ground_speed=3.0 + gradient * z0)
-    scenario = replace(case_u, wind=wind, launch=launch, simulation=replace(case_u.simulation, duration=0.1, step=0.01))
+    # A 0.1-s flight from 20 m: a 100-m ceiling bounds the wind where it flies (13 m/s at the top).
+    simulation = replace(case_u.simulation, duration=0.1, step=0.01, max_height=100.0)
+    scenario = replace(case_u, wind=wind, launch=launch, simulation=simulation)
     trajectory = launchopt.simulate(scenario)
     assert trajectory.u[0] == 0.0
     assert trajectory.u[1] / trajectory.t[1] == pytest.approx(gradient * vz0, rel=0.01)
