@@ -148,7 +148,7 @@ def read_limited(path: str | Path, limit: int, what: str = "a scenario file", er
     finally:
         os.close(fd)
     if size > limit:
-        raise error(f"expected {what} of at most {limit} bytes, got more (it grew while read)", path)
+        raise error(f"expected {what} of at most {limit} bytes, got more", path)
     return b"".join(chunks)
 
 

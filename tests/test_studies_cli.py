@@ -103,3 +103,16 @@ def test_progress_bar_shows_count_and_eta_when_asked(case_u_path, tmp_path, caps
     assert "3/3" in err and ("pt/s" in err or "s/pt" in err) and "<" in err  # count, rate, elapsed<remaining (ETA)
     run_study(study, tmp_path / "quiet", workers=1, progress=False, figures=False)
     assert capsys.readouterr().err == ""
+
+
+def test_workers_are_capped_at_the_cpus_with_a_notice(case_u_path, tmp_path, capsys):
+    from launchopt.studies.execute import available_cpus
+
+    data = {**read_yaml(case_u_path), "study": {"grid": {"wind.speed": ["6 kn", "8 kn", "11 kn", "14 kn"]}}}
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert cli_study.run(_parse(["study", str(path), "--out", str(out), "--workers", "1000", "--chunk-size", "1", "--quiet", "--no-plots"])) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"launchopt: notice: --workers 1000 capped at the {available_cpus()} CPU(s) available"]
+    assert json.loads((out / "study.json").read_text())["runs"][0]["workers"] <= available_cpus()

@@ -299,3 +299,53 @@ def test_parallel_runs_get_smaller_chunks_so_no_worker_idles_long_at_the_end():
     assert all(a >= b for a, b in zip(guided, guided[1:]))
     assert chunk_sizes(992, 1) == [64] * 15 + [32] and chunk_sizes(10, 2, chunk_size=4) == [4, 4, 2] and chunk_sizes(0, 2) == []
     assert default_chunk_size(10**6, 2) == 64 and default_chunk_size(3, 2) == 1
+
+
+def test_an_interrupted_forced_run_keeps_the_old_results_and_its_own_progress(base, tmp_path):
+    """--force replaces at the very end: until then the old folder is whole and the new rows are in the staging folder."""
+    from launchopt.output import staging_path
+
+    out = tmp_path / "out"
+    old = _study(base, {"grid": {"wind.speed": ["6 kn", "12 kn"]}})
+    run_study(old, out, workers=1, figures=False, progress=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    study = _study(base, {"grid": GRID})
+    with pytest.raises(KeyboardInterrupt):
+        run_study(study, out, executor=_InterruptAfter(2), chunk_size=2, force=True, flush_seconds=0.0, figures=False, progress=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing deleted before the end
+    staging = staging_path(out)
+    assert len(_rows(staging)) == 4 and json.loads((staging / "study.json").read_text())["status"] == "interrupted"
+    report = run_study(study, out, workers=1, resume=True, figures=False, progress=False)  # --resume finds the staging folder
+    assert (report.reused, report.computed) == (4, 8) and report.directory == out
+    assert not staging.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    whole = tmp_path / "whole"
+    run_study(study, whole, workers=1, figures=False, progress=False)
+    assert (out / "results.csv").read_bytes() == (whole / "results.csv").read_bytes()
+
+
+def test_force_starts_again_over_an_earlier_forced_runs_staging(base, tmp_path):
+    from launchopt.output import staging_path
+
+    out = tmp_path / "out"
+    study = _study(base, {"grid": GRID})
+    run_study(_study(base, {"grid": {"wind.speed": ["6 kn"]}}), out, workers=1, figures=False, progress=False)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(study, out, executor=_InterruptAfter(1), chunk_size=2, force=True, flush_seconds=0.0, figures=False, progress=False)
+    report = run_study(study, out, workers=1, force=True, figures=True, progress=False)
+    assert (report.reused, report.computed) == (0, 12) and not staging_path(out).exists()
+    assert all(p.parent == out and p.exists() for p in report.figures)
+    marker = json.loads((out / ".launchopt-output.json").read_text())
+    assert set(marker["files"]) == {"results.csv", "study.json", *(p.name for p in report.figures)}
+
+
+def test_force_refuses_a_folder_holding_the_study_file_and_a_second_run_into_a_busy_folder(base, tmp_path):
+    from launchopt.output import hold_directory
+
+    out = tmp_path / "out"
+    run_study(_study(base, {"grid": {"wind.speed": ["6 kn"]}}), out, workers=1, figures=False, progress=False)
+    inside = _study(base, {"grid": {"wind.speed": ["6 kn", "8 kn"]}}, source=str(out / "study.json"))
+    with pytest.raises(OutputExistsError, match="holds the input file"):
+        run_study(inside, out, workers=1, force=True, figures=False, progress=False)
+    with hold_directory(out):  # another run writing into it
+        with pytest.raises(OutputExistsError, match="another launchopt run is writing into it"):
+            run_study(_study(base, {"grid": {"wind.speed": ["6 kn"]}}), out, workers=1, resume=True, figures=False, progress=False)
