@@ -16,10 +16,13 @@ Command line: ``launchopt fit LOG --scenario FILE --out DIR [--free NAME[=LO:HI]
 
 Layers (imports flow down):
 
-``logs``, ``gpx``, ``igc``   readers -> :class:`FlightLog` (:class:`LogError` names file, line, field)
+``logs``, ``csvlog``,         bounded readers -> :class:`FlightLog` (:class:`LogError` names file, line, field)
+``gpx``, ``igc``
 ``geo``                      lat/lon -> local east/north -> distance along the mean track
+``window``                   the part that is fitted: at most 600 s after the release, decimated to the node spacing
 ``measurements``             FlightLog -> :class:`Measurements` in the model's frame (SI)
 ``parameters``               what can be estimated, bounds, mapping back onto the scenario
+``whitening``                O(N) whitening of white-plus-Gauss-Markov errors (innovations filter)
 ``problem``                  the multiple-shooting least-squares NLP on ``model.rhs`` (Ipopt)
 ``statistics``               Gauss-Newton covariance, intervals, identifiability
 ``estimate``                 :func:`fit_measurements` -> :class:`FitResult`
@@ -103,5 +106,5 @@ def fit_log(
     """
     log = read_log(path, format=format, igc_altitude=igc_altitude)
     measurements = measurements_from_log(log, release_time=release_time, end_time=end_time, launch_elevation=launch_elevation,
-                                         ambient_temperature=scenario.site.temperature)
+                                         ambient_temperature=scenario.site.temperature, max_span=settings.max_span)
     return fit_measurements(scenario, measurements, free=free, sigma=sigma, settings=settings)

@@ -32,6 +32,7 @@ from .parameters import DEFAULT_FREE, ESTIMABLE, FreeParameter, nominal_value, p
 from .problem import FitProblem, RawSolution, ShootingSettings
 from .statistics import Analysis, ErrorModel, analyse, lag1_autocorrelation
 from .whitening import Whitening, gauss_markov_whitening, white_whitening
+from .window import MAX_FIT_SPAN, fit_window
 
 __all__ = ["FitSettings", "FitResult", "fit_measurements", "DEFAULT_SIGMA", "fit_problem_for", "error_models"]
 
@@ -51,6 +52,9 @@ class FitSettings:
     drift_share: float = 0.9  #: gauss_markov: share of the error variance that drifts. [-]
     correlation_time: float = 60.0  #: gauss_markov: correlation time of the drift. [s]
     confidence: float = 0.95  #: Two-sided level of the intervals. [-]
+    #: Longest time after the release that is fitted; later samples are dropped with a note (samples
+    #: closer than the node spacing are decimated to it; see launchopt.fit.window). [s]
+    max_span: float = MAX_FIT_SPAN
     reweight: bool = True  #: Re-weight the channels by their residual standard deviation and solve again.
     auto_offsets: bool = True  #: Free distance/altitude offsets when the log's zeros are not known exactly (GPS).
     verify: bool = True  #: Re-simulate the fitted scenario with cvodes.
@@ -64,6 +68,8 @@ class FitSettings:
             raise ValueError(f"drift_share: expected a share in [0, 1), got {self.drift_share!r}")
         if not self.correlation_time > 0.0:
             raise ValueError(f"correlation_time: expected a time > 0 s, got {self.correlation_time!r}")
+        if not (math.isfinite(self.max_span) and self.max_span > 0.0):
+            raise ValueError(f"max_span: expected a time > 0 s, got {self.max_span!r}")
 
 
 @dataclass(frozen=True)
@@ -137,6 +143,7 @@ def _with_offsets(free: tuple[FreeParameter, ...], measurements: Measurements, s
 
 def fit_problem_for(scenario: Scenario, measurements: Measurements, free=DEFAULT_FREE, settings: FitSettings = FitSettings()) -> FitProblem:
     """The built NLP :func:`fit_measurements` would use (to solve many logs on one time grid)."""
+    measurements = fit_window(measurements, settings.max_span, settings.shooting.node_spacing)
     items = parse_free(free) if isinstance(free, str) else tuple(f if isinstance(f, FreeParameter) else FreeParameter(str(f)) for f in free)
     channels = measurements.channels
     return FitProblem(scenario, measurements.time, channels, _with_offsets(items, measurements, settings), settings.shooting,
@@ -288,7 +295,10 @@ def fit_measurements(
     scenario : Scenario
         The launch; its values of the free parameters are the starting point.
     measurements : Measurements
-        From :func:`launchopt.fit.measurements_from_log` (or built directly).
+        From :func:`launchopt.fit.measurements_from_log` (or built directly);
+        samples beyond ``settings.max_span`` after the release are dropped and
+        samples closer than the node spacing decimated, with notes
+        (:func:`launchopt.fit.window.fit_window`).
     free : str or sequence
         Names with optional bounds, e.g. ``"lift_coefficient,wind_speed=2:10"``
         (see :data:`launchopt.fit.parameters.ESTIMABLE`).
@@ -309,6 +319,7 @@ def fit_measurements(
         An unknown free parameter, bounds that exclude the scenario's value,
         or fewer samples than free parameters.
     """
+    measurements = fit_window(measurements, settings.max_span, settings.shooting.node_spacing)  # bounded in size
     notes = list(measurements.notes)
     problem = problem or fit_problem_for(scenario, measurements, free, settings)
     requested = {f.name if isinstance(f, FreeParameter) else str(f).partition("=")[0].strip()

@@ -155,10 +155,10 @@ def read_bytes_bounded(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
     except FileNotFoundError:
         raise LogError("file not found", path) from None
     except IsADirectoryError:
-        raise LogError("expected a log file, got a directory", path) from None
+        raise LogError("expected a regular log file, got a directory", path) from None
     except OSError as exc:
         raise LogError(f"cannot open the file: {exc.strerror}", path) from None
-    with os.fdopen(descriptor, "rb", buffering=0) as stream:
+    try:
         info = os.fstat(descriptor)
         if not stat.S_ISREG(info.st_mode):
             kind = next((name for test, name in _FILE_KINDS if test(info.st_mode)), "not a regular file")
@@ -167,15 +167,16 @@ def read_bytes_bounded(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
             raise LogError(f"expected a log of at most {limit} bytes, got {info.st_size} bytes", path)
         os.set_blocking(descriptor, True)
         chunks, size = [], 0
-        try:
-            while size <= limit:
-                chunk = stream.read(limit + 1 - size)
-                if not chunk:
-                    break
-                chunks.append(chunk)
-                size += len(chunk)
-        except OSError as exc:
-            raise LogError(f"cannot read the file: {exc.strerror}", path) from None
+        while size <= limit:
+            chunk = os.read(descriptor, min(limit + 1 - size, 1 << 24))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise LogError(f"cannot read the file: {exc.strerror}", path) from None
+    finally:
+        os.close(descriptor)
     if size > limit:
         raise LogError(f"expected a log of at most {limit} bytes, but it grew past that while being read", path)
     return b"".join(chunks)

@@ -17,6 +17,7 @@ import numpy as np
 from ..atmosphere import isa_temperature
 from .geo import local_east_north, mean_track
 from .logs import AltitudeKind, FlightLog, LogError
+from .window import MAX_FIT_SPAN, span_count, span_note
 
 __all__ = ["Channel", "Measurements", "measurements_from_log", "CHANNEL_UNITS"]
 
@@ -76,6 +77,9 @@ class Measurements:
             value = getattr(self, name)
             if value is not None and value.shape != (n,):
                 raise ValueError(f"Measurements.{name}: expected {n} samples, got shape {value.shape}")
+        if self.burner_times is not None:  # the integral of the burner step function up to each of its times
+            cumulative = np.concatenate([[0.0], np.cumsum(self.burner_values[:-1] * np.diff(self.burner_times))])
+            object.__setattr__(self, "_burner_cumulative", cumulative)
 
     def values(self, channel: Channel) -> np.ndarray | None:
         """Samples of a channel (None when the log does not have it)."""
@@ -87,13 +91,18 @@ class Measurements:
         return tuple(c for c in Channel if self.values(c) is not None and np.any(np.isfinite(self.values(c))))
 
     def burner_fraction(self, t0: float, t1: float) -> float | None:
-        """Mean logged burner fraction over [t0, t1], or None without a burner log. [-]"""
+        """Mean logged burner fraction over [t0, t1], or None without a burner log (O(log n) a call). [-]"""
         if self.burner_times is None or t1 <= t0:
             return None
-        edges = np.append(self.burner_times, np.inf)
-        overlap = np.clip(np.minimum(edges[1:], t1) - np.maximum(edges[:-1], t0), 0.0, None)
-        total = float(overlap @ self.burner_values)
-        return total / (t1 - t0)
+        return (self._burner_integral(t1) - self._burner_integral(t0)) / (t1 - t0)
+
+    def _burner_integral(self, t: float) -> float:
+        """Integral of the burner step function from its first time to t (0 before it). [s]"""
+        times, values = self.burner_times, self.burner_values
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        if k < 0:
+            return 0.0
+        return float(self._burner_cumulative[k] + values[k] * (t - times[k]))
 
 
 _MAX_START_HEIGHT = 30.0  # [m] a log "above the launch point" that starts higher is in another datum
@@ -133,6 +142,7 @@ def measurements_from_log(
     end_time: float | None = None,
     launch_elevation: float | None = None,
     ambient_temperature: float | None = None,
+    max_span: float = MAX_FIT_SPAN,
 ) -> Measurements:
     """Turn a flight log into measurements in the model's frame.
 
@@ -153,6 +163,10 @@ def measurements_from_log(
     ambient_temperature : float, optional
         Site temperature, to turn IGC pressure-altitude differences into
         heights (hypsometric ratio T / T_ISA). [K]
+    max_span : float
+        Fixes later than this after the release are dropped, with a note
+        naming the file and the first dropped line (see
+        :mod:`launchopt.fit.window`). [s]
 
     Returns
     -------
@@ -165,9 +179,10 @@ def measurements_from_log(
     Raises
     ------
     LogError
-        Fewer than two fixes in the window, an elevation with a pressure
-        altitude, or a CSV altitude "above the launch point" that starts more
-        than 30 m above it (an altitude above sea level without the elevation).
+        Fewer than two fixes in the window (also: within ``max_span``), an
+        elevation with a pressure altitude, or a CSV altitude "above the launch
+        point" that starts more than 30 m above it (an altitude above sea level
+        without the elevation).
     """
     notes = list(log.notes)
     start = log.time[0] if release_time is None else float(release_time)
@@ -178,6 +193,11 @@ def measurements_from_log(
     dropped_before = int(np.count_nonzero(log.time < start - 1e-9))
     if dropped_before:
         notes.append(f"dropped {dropped_before} fix(es) before the release at log time {start:g} s")
+    window = np.nonzero(keep)[0]
+    beyond = span_note(log.time[window] - start, log.line_numbers[window], log.source, max_span)
+    if beyond is not None:
+        notes.append(beyond)
+        keep[window[span_count(log.time[window] - start, max_span):]] = False
     time = log.time[keep] - start
     time[np.abs(time) < 1e-9] = 0.0
     bearing = cross = None

@@ -33,7 +33,7 @@ from .parameters import FreeParameter, nominal_value, resolve_free
 from .whitening import Whitening, white_whitening
 from ..ocp.nlp import IPOPT_LINEAR_SOLVER
 
-__all__ = ["ShootingSettings", "FitProblem", "RawSolution", "node_grid", "IPOPT_QUIET"]
+__all__ = ["ShootingSettings", "FitProblem", "RawSolution", "node_grid", "IPOPT_QUIET", "MAX_NODES", "MAX_SUBSTEPS"]
 
 IPOPT_QUIET = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
 _STATE_SCALE = {"x": 100.0, "u": 5.0, "z": 10.0, "vz": 1.0, "Tg": 100.0, "fuel_mass": 10.0}  # [SI]
@@ -57,9 +57,21 @@ class ShootingSettings:
             raise ValueError(f"max_step: expected a value in (0, node_spacing = {self.node_spacing:g}] s, got {self.max_step!r}")
 
 
+MAX_NODES = 20_000  #: Most shooting nodes a FitProblem builds (a fit's window gives at most about 1,200). [-]
+MAX_SUBSTEPS = 1_000  #: Most RK4 steps in one shooting interval. [-]
+
+
 def node_grid(times: np.ndarray, node_spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    """Shooting node times (0, the samples, fillers in gaps) and the node of each sample. [s]"""
+    """Shooting node times (0, the samples, fillers in gaps) and the node of each sample. [s]
+
+    Raises ValueError, before allocating anything, for more than :data:`MAX_NODES` nodes
+    (e.g. one huge gap, which would get a node every ``node_spacing``).
+    """
     points = np.unique(np.concatenate([[0.0], np.asarray(times, dtype=float)]))
+    count = 1 + int(np.sum(np.maximum(1, np.ceil(np.diff(points) / node_spacing - 1e-9))))
+    if count > MAX_NODES:
+        raise ValueError(f"expected at most {MAX_NODES} shooting nodes, but {points[-1]:.6g} s at a node every {node_spacing:g} s "
+                         f"need {count}: fit a shorter window (FitSettings.max_span)")
     nodes = [points[0]]
     for t in points[1:]:
         gap = t - nodes[-1]
@@ -126,6 +138,9 @@ class FitProblem:
         self.node_times, self.sample_nodes = node_grid(self.times, settings.node_spacing)
         self.steps = np.diff(self.node_times)
         self.substeps = max(1, math.ceil(float(self.steps.max()) / settings.max_step - 1e-9))
+        if self.substeps > MAX_SUBSTEPS:
+            raise ValueError(f"expected at most {MAX_SUBSTEPS} RK4 steps per shooting interval, got {self.substeps} "
+                             f"(node spacing {settings.node_spacing:g} s, max_step {settings.max_step:g} s)")
         self.state_scale = np.array([_STATE_SCALE[n] for n in self.model.state_names])  #: Scale of each state in the NLP. [SI]
         self._typical = np.array([f.spec.typical for f in self.free])
         self._build()
