@@ -285,7 +285,8 @@ def slsqp_min_fuel_peer(scenario, levels: int = 20) -> dict:
 
     b, site, th, bu = scenario.balloon, scenario.site, scenario.thermal, scenario.burners
     opt = scenario.optimize
-    horizon, delay = opt.horizon or scenario.simulation.duration, opt.reaction_delay
+    horizon = opt.horizon if isinstance(opt.horizon, (int, float)) else scenario.simulation.duration
+    delay = opt.reaction_delay
     limit = opt.max_envelope_temperature or th.never_exceed_temperature
     (line,) = scenario.obstacles
     need = line.height + opt.clearance_margin
@@ -343,7 +344,8 @@ def bench_min_fuel(problems: Path, intervals: int, levels: int = 20, rounds: int
     import dataclasses
 
     scenario = _fuel_problem(problems)
-    scenario = dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, intervals=intervals))
+    # A fixed 45-s horizon (the problem file's is auto): the peer shoots over a fixed horizon, so both solve one problem.
+    scenario = dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, intervals=intervals, horizon=45.0))
     start = time.perf_counter()
     launchopt.optimize(scenario)  # builds the NLP (cached per structure)
     first = time.perf_counter() - start

@@ -186,25 +186,25 @@ def _optimize(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(format_optimization(summary))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
-    if summary["success"]:
-        return EXIT_OK
-    if summary["status"] in ("infeasible", "verification_failed"):
-        return EXIT_NOT_SUCCESSFUL
-    return EXIT_FAILURE
+    from .status import exit_code
+
+    return exit_code(summary["status"])
 
 
 def format_optimization(s: dict) -> str:
-    """A short human summary of an optimisation result."""
-    verdict = "FEASIBLE, verified" if s["success"] else f"NOT SUCCESSFUL ({s['status']})"
-    lines = [f"{s['task']}: {verdict}  [Ipopt: {s['solver_status']}, {s['iterations']} iterations]", f"  {s['message']}"]
-    if s.get("min_launch_temperature_K") is not None:
-        lines.append(f"  minimum launch temperature {_c(s['min_launch_temperature_K'])}")
-    if s.get("fuel_kg") is not None:
-        lines.append(f"  propane {s['fuel_kg']:.2f} kg")
-    for obstacle in s.get("obstacles", []):
-        achieved = obstacle["achieved_m"]
-        reached = "not reached within the horizon" if achieved is None else f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
-        lines.append(f"  {obstacle['name']} at {obstacle['distance_m']:.0f} m: needs {obstacle['required_m']:.1f} m, flies {reached}")
+    """A short human summary of an optimisation result (every field may be null)."""
+    verdict = "FEASIBLE, verified" if s.get("success") else f"NOT SUCCESSFUL ({s.get('status')})"
+    iterations = s.get("iterations")
+    lines = [f"{s.get('task')}: {verdict}  [Ipopt: {s.get('solver_status')}, {iterations if iterations is not None else '?'} iterations]",
+             f"  {s.get('message')}"]
+    for obstacle in s.get("obstacles") or []:
+        achieved = obstacle.get("achieved_m")
+        reached = "not reached" if achieved is None else f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
+        required = obstacle.get("required_m")
+        needs = "?" if required is None else f"{required:.1f} m"
+        distance = obstacle.get("distance_m")
+        where = "" if distance is None else f" at {distance:.0f} m"
+        lines.append(f"  {obstacle.get('name')}{where}: needs {needs}, flies {reached}")
     for burn in s.get("burn_plan") or []:
         lines.append(f"  pilot plan: {burn['burners']} burner(s) from {burn['start_s']:g} s to {burn['end_s']:g} s")
     if s.get("burn_plan"):
@@ -213,8 +213,9 @@ def format_optimization(s: dict) -> str:
         fuel = s.get("burn_plan_fuel_kg")
         lines.append(f"  pilot plan {verdict}" + (f"; propane {fuel:.2f} kg" if fuel is not None else ""))
     verification = s.get("verification")
-    if verification is not None:
-        lines.append(f"  re-simulation: {'clears everything' if verification['clears'] else 'VIOLATES a constraint'}, worst violation {verification['max_violation_m']:.3g} m")
+    if verification is not None and not verification.get("clears"):
+        worst = verification.get("max_violation_m")
+        lines.append(f"  re-simulation VIOLATES a constraint, worst violation {'unbounded' if worst is None else f'{worst:.3g} m'}")
     return "\n".join(lines)
 
 

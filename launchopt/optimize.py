@@ -12,17 +12,46 @@ import dataclasses
 
 from .errors import ParameterError, ScenarioError
 from .params import Scenario
-from .settings import OptimizeSettings, OptimizeTask
+from .params import require_scenario
+from .settings import AUTO, OptimizeSettings, OptimizeTask
 
 __all__ = ["optimize"]
 
 
+#: Task arguments named by their ``optimize:`` keys in error messages.
+_KEYS = {
+    "min_final_height": "optimize.final_height_min",
+    "min_final_climb_rate": "optimize.final_vertical_speed_min",
+    "max_envelope_temperature": "optimize.max_envelope_temperature",
+    "reaction_delay": "optimize.reaction_delay",
+    "min_burn": "optimize.min_burn",
+    "intervals": "optimize.intervals",
+    "burners_allowed": "optimize.burners_allowed",
+    "fixed_times": "optimize.reaction_delay",
+}
+
+
 def _with_horizon(scenario: Scenario, settings: OptimizeSettings) -> Scenario:
-    """The scenario over the optimisation horizon (its simulation burn schedule is not used)."""
-    if settings.horizon is None:
-        return scenario
-    simulation = dataclasses.replace(scenario.simulation, duration=settings.horizon, step=min(scenario.simulation.step, settings.horizon))
+    """The scenario over the optimisation's flight (its simulation burn schedule is not used).
+
+    ``horizon: auto`` (the default with obstacles): until the last obstacle is passed plus
+    ``tail``, at most ``max_horizon``. A number: that fixed horizon. Not given and no
+    obstacles: the simulation's duration.
+    """
+    if settings.horizon == AUTO and not scenario.obstacles:
+        raise ScenarioError("horizon: auto runs until the last obstacle is passed, but there are no obstacles; give a time",
+                            scenario.source, "optimize.horizon")
     burners = dataclasses.replace(scenario.burners, schedule=())
+    if settings.auto_horizon(bool(scenario.obstacles)):
+        duration, auto, tail = settings.max_horizon, True, settings.tail
+    elif settings.horizon is not None:
+        duration, auto, tail = float(settings.horizon), False, 0.0
+    elif scenario.simulation.auto:  # simulation.duration: auto, optimize.horizon not given: the same rule
+        return dataclasses.replace(scenario, burners=burners)
+    else:
+        return scenario
+    simulation = dataclasses.replace(scenario.simulation, duration=duration, step=min(scenario.simulation.step, duration), auto=auto,
+                                     tail=tail)
     return dataclasses.replace(scenario, simulation=simulation, burners=burners)
 
 
@@ -39,7 +68,13 @@ def optimize(scenario: Scenario, task: OptimizeTask | str | None = None):
     Returns
     -------
     launchopt.ocp.OptimizationResult
+
+    Raises
+    ------
+    TypeError
+        ``scenario`` is not a Scenario.
     """
+    require_scenario(scenario, "optimize")
     from . import ocp
 
     settings = scenario.optimize or OptimizeSettings()
@@ -63,4 +98,4 @@ def optimize(scenario: Scenario, task: OptimizeTask | str | None = None):
             return ocp.min_launch_temperature(flight, flight.clearance, burners_allowed=settings.burners_allowed, **common)
         return ocp.min_fuel(flight, flight.clearance, **common)
     except ParameterError as exc:  # a task-specific requirement on the scenario (e.g. burners for min_fuel)
-        raise ScenarioError(exc.message, scenario.source, exc.field) from None
+        raise ScenarioError(exc.message, scenario.source, _KEYS.get(exc.field, exc.field)) from None

@@ -16,8 +16,12 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
+import os
 from dataclasses import dataclass, field
 from enum import Enum
+
+import numpy as np
 
 from .atmosphere import air_density, density_altitude, pressure_altitude
 from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
@@ -45,6 +49,8 @@ __all__ = [
     "AfterContact",
     "Ground",
     "check_physical_bounds",
+    "require_scenario",
+    "require_number",
 ]
 
 
@@ -121,6 +127,13 @@ class Balloon:
             )
         fabric = MIN_FABRIC_AREAL_MASS * math.pi * sphere**2
         heaviest = MAX_INERT_MASS_PER_VOLUME * volume
+        if fabric > heaviest:  # below about 1.8 cm^3 the fabric alone outweighs the heaviest inert mass
+            smallest = (MIN_FABRIC_AREAL_MASS * math.pi ** (1.0 / 3.0) * 6.0 ** (2.0 / 3.0) / MAX_INERT_MASS_PER_VOLUME) ** 3
+            raise ParameterError(
+                "envelope_volume",
+                f"expected an envelope of at least {smallest:.3g} m^3 (below it {1000 * MIN_FABRIC_AREAL_MASS:g} g/m^2 of fabric "
+                f"weighs more than {MAX_INERT_MASS_PER_VOLUME:g} kg/m^3), got {volume:.3g} m^3",
+            )
         if not fabric <= self.inert_mass <= heaviest:
             raise ParameterError(
                 "inert_mass",
@@ -431,6 +444,8 @@ class Method(str, Enum):
         """Return the Method named ``value``; ValueError lists the valid names."""
         if isinstance(value, Method):
             return value
+        if not isinstance(value, str):
+            raise ParameterTypeError("method", f"expected one of {', '.join(m.value for m in cls)}, got {type(value).__name__} {brief(value)}")
         try:
             return cls(str(value).lower())
         except ValueError:
@@ -440,19 +455,30 @@ class Method(str, Enum):
 
 @dataclass(frozen=True)
 class SimulationSettings:
-    """How to integrate: horizon, method, step and tolerances."""
+    """How to integrate: horizon, method, step and tolerances.
 
-    duration: float = 60.0  #: Simulated time after release. [s]
+    With ``auto`` (YAML ``duration: auto``) the flight lasts until the balloon
+    passes the far edge of the last obstacle, plus ``tail``; ``duration`` is
+    then the cap (YAML ``max_duration``, default 600 s), and a flight that has
+    not passed the obstacle by then ends there, ``not_reached``.
+    """
+
+    duration: float = 60.0  #: Simulated time after release; with ``auto``, the longest flight. [s]
     method: Method = Method.CVODES
     step: float = 0.1  #: Fixed step (rk*, euler) and output sampling (all methods). [s]
     rtol: float = 1e-9  #: Relative tolerance of cvodes. [-]
     atol: float = 1e-9  #: Absolute tolerance of cvodes (states in SI). [-]
+    auto: bool = False  #: end the flight once the last obstacle is passed (plus ``tail``)
+    tail: float = 0.0  #: with ``auto``: time flown after passing the last obstacle. [s]
     #: Ceiling: the highest basket height the flight is taken to reach, up to which the scenario's
     #: physical bounds are checked; None: 2 km above the release (:attr:`Scenario.ceiling`). [m]
     max_height: float | None = None
 
     def __post_init__(self):
         _check("duration", self.duration, 0.0, 3600.0, "s", low_open=True)
+        if not isinstance(self.auto, bool):
+            raise ParameterError("duration", f"expected a time or auto, got {self.auto!r}")
+        _check("tail", self.tail, 0.0, 3600.0, "s")
         if not isinstance(self.method, Method):
             raise ParameterError("method", f"expected a Method, got {self.method!r}")
         _check("step", self.step, 1e-4, 10.0, "s")
@@ -522,6 +548,11 @@ class Scenario:
         return ClearanceRequirement(tuple(self.obstacles), margin)
 
     @property
+    def end_distance(self) -> float | None:
+        """Downwind end of the last obstacle, where an ``auto`` flight ends (None without obstacles). [m]"""
+        return max((o.far_edge for o in self.obstacles), default=None)
+
+    @property
     def ceiling(self) -> float:
         """The highest basket height the flight is taken to reach: ``simulation.max_height``, or 2 km above the release. [m]"""
         return _ceiling(self.launch, self.simulation)
@@ -541,6 +572,8 @@ class Scenario:
     def __post_init__(self):
         self._check_name()
         self.clearance  # noqa: B018 - validates: sorted, not overlapping, distinct names
+        if self.simulation.auto and not self.obstacles:
+            raise ParameterError("simulation.duration", "duration: auto runs until the last obstacle is passed, but there are no obstacles; give a time")
         for burn in self.burners.schedule:
             if burn.end > self.simulation.duration + 1e-9:
                 raise ParameterError(
@@ -693,3 +726,26 @@ def acceleration_at_slip(balloon: Balloon, site: Site, launch: Launch, distortio
     drag_vertical = -dynamic_area * (b.drag_coefficient_vertical + d.vertical_drag_per_slip * slip) * vz * abs(vz)
     vertical = site.gravity * volume * (rho_a - rho_g) - b.inert_mass * site.gravity + aero_lift + drag_vertical
     return math.hypot(drag_lateral, vertical) / mass, mass
+
+
+def require_scenario(value, function: str) -> None:
+    """Raise TypeError unless ``value`` is a Scenario, naming ``function``'s argument and how to get one."""
+    if isinstance(value, Scenario):
+        return
+    if isinstance(value, (str, os.PathLike)):
+        hint = "; read the file with launchopt.load_scenario(path)"
+    elif isinstance(value, dict):
+        hint = "; build it from a dict with launchopt.scenario.scenario_from_dict(data)"
+    else:
+        hint = " (from launchopt.load_scenario)"
+    raise TypeError(f"{function}: expected a launchopt.Scenario as 'scenario', got {type(value).__name__} {brief(value)}{hint}")
+
+
+def require_number(value, function: str, argument: str, unit: str = "") -> None:
+    """Raise TypeError unless ``value`` is None or a real number (a bool, a text or a list is not)."""
+    if value is None or (isinstance(value, (int, float)) and not isinstance(value, bool)):
+        return
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):  # numpy scalars
+        return
+    unit = f" [{unit}]" if unit else ""
+    raise TypeError(f"{function}: expected a number{unit} or None as {argument!r}, got {type(value).__name__} {brief(value)}")

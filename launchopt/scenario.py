@@ -90,6 +90,8 @@ def _convert(spec, value: Any, source: str | None, path: str) -> Any:
         if not isinstance(value, bool):
             raise ScenarioError(f"expected true or false, got {brief(value)}", source, path)
         return value
+    if spec.words and isinstance(value, str) and value.strip().lower() in spec.words:
+        return value.strip().lower()
     if spec.choices:
         if not isinstance(value, str) or value.lower() not in spec.choices:
             raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {brief(value)}", source, path)
@@ -161,7 +163,8 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
     sim_values = _section(data, "simulation", source)
     if "method" in sim_values:
         sim_values["method"] = Method(sim_values["method"])
-    settings = _build(SimulationSettings, sim_values, "simulation", data, source)
+    sim_values = _auto_duration(sim_values, source)
+    settings = _build(SimulationSettings, sim_values, "simulation", data, source, {"duration": "max_duration"} if sim_values.get("auto") else None)
     thermal_values = _section(data, "thermal", source)
     if "model" in thermal_values:
         thermal_values["model"] = ThermalModel(thermal_values["model"])
@@ -193,6 +196,24 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
     except ParameterError as exc:
         scenario_fields = {"obstacles": "obstacles", "margin": "optimize.clearance_margin", "envelope_temperature": "launch.envelope_temperature"}
         raise ScenarioError(exc.message, source, scenario_fields.get(exc.field, exc.field)) from None
+
+
+#: Longest ``auto`` flight unless ``simulation.max_duration`` / ``optimize.max_horizon`` says otherwise. [s]
+DEFAULT_MAX_DURATION = 600.0
+
+
+def _auto_duration(values: dict[str, Any], source: str | None) -> dict[str, Any]:
+    """``duration: auto`` with its ``max_duration`` cap and ``tail``, as SimulationSettings fields."""
+    auto = values.get("duration") == "auto"
+    for key in ("max_duration", "tail"):
+        if key in values and not auto:
+            raise ScenarioError(f"only used with duration: auto, got duration {values.get('duration', 60.0)!r}", source, f"simulation.{key}")
+    if not auto:
+        return values
+    values = dict(values)
+    values["duration"] = values.pop("max_duration", DEFAULT_MAX_DURATION)
+    values["auto"] = True
+    return values
 
 
 def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:

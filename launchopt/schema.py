@@ -28,6 +28,7 @@ class Key:
     integer: bool = False
     boolean: bool = False
     profiles: tuple[str, ...] = ()  #: wind keys: the profiles that use the key
+    words: tuple[str, ...] = ()  #: words a quantity key also accepts in place of a number (e.g. "auto")
 
 
 def _q(unit: str, required: bool = False, profiles: tuple[str, ...] = ()) -> Key:
@@ -102,7 +103,9 @@ SCHEMA: dict[str, Any] = {
         "distance": _q("m"),
     },
     "simulation": {
-        "duration": _q("s"),
+        "duration": Key(unit="s", words=("auto",)),
+        "max_duration": _q("s"),
+        "tail": _q("s"),
         "method": Key(choices=tuple(m.value for m in Method)),
         "step": _q("s"),
         "rtol": _q(""),
@@ -114,7 +117,9 @@ OBSTACLE_SCHEMA = {"name": Key(text=True, required=True), "distance": _q("m", Tr
 SCHEMA["obstacles"] = Key(unit=None)
 SCHEMA["optimize"] = {
     "task": Key(choices=tuple(t.value for t in OptimizeTask)),
-    "horizon": _q("s"),
+    "horizon": Key(unit="s", words=("auto",)),
+    "tail": _q("s"),
+    "max_horizon": _q("s"),
     "intervals": Key(integer=True),
     "clearance_margin": _q("m"),
     "max_envelope_temperature": _q("K"),

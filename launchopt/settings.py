@@ -8,7 +8,10 @@ from enum import Enum
 
 from .errors import ParameterError
 
-__all__ = ["OptimizeTask", "OptimizeSettings"]
+__all__ = ["OptimizeTask", "OptimizeSettings", "AUTO"]
+
+#: ``optimize.horizon: auto``: the flight lasts until the last obstacle is passed (plus ``tail``).
+AUTO = "auto"
 
 
 class OptimizeTask(str, Enum):
@@ -30,8 +33,11 @@ class OptimizeSettings:
     """The ``optimize:`` block: task, horizon, discretisation and requirements."""
 
     task: OptimizeTask = OptimizeTask.MIN_LAUNCH_TEMPERATURE
-    horizon: float | None = None  #: None: the scenario's simulation duration. [s]
-    intervals: int = 60  #: collocation intervals over the horizon
+    #: A number: a fixed horizon [s]. ``"auto"``: until the last obstacle is passed, plus ``tail``, at most
+    #: ``max_horizon``. None (not given): auto when there are obstacles, else the simulation duration.
+    horizon: float | str | None = None
+    #: Collocation intervals over a fixed horizon; with an auto horizon, per 60 s of flight (at least this many).
+    intervals: int = 60
     clearance_margin: float = 0.0  #: height kept above every obstacle. [m]
     max_envelope_temperature: float | None = None  #: None: thermal.never_exceed_temperature. [K]
     reaction_delay: float = 0.0  #: burners unavailable before this time after release. [s]
@@ -39,12 +45,19 @@ class OptimizeSettings:
     burners_allowed: bool = False  #: min_launch_temperature: may the burners be used after release?
     final_height_min: float | None = None  #: optional terminal requirement. [m]
     final_vertical_speed_min: float | None = None  #: optional terminal requirement. [m/s]
+    tail: float = 0.0  #: auto horizon: time flown after passing the last obstacle (ground checked over it). [s]
+    max_horizon: float = 600.0  #: auto horizon: the longest flight; an obstacle not passed by then is not reached. [s]
 
     def __post_init__(self):
         if not isinstance(self.task, OptimizeTask):
             raise ParameterError("task", f"expected one of {', '.join(t.value for t in OptimizeTask)}, got {self.task!r}")
-        if self.horizon is not None:
+        if isinstance(self.horizon, str):
+            if self.horizon != AUTO:
+                raise ParameterError("horizon", f"expected a time or auto, got {self.horizon!r}")
+        elif self.horizon is not None:
             _number("horizon", self.horizon, 1.0, 3600.0, "s")
+        _number("tail", self.tail, 0.0, 3600.0, "s")
+        _number("max_horizon", self.max_horizon, 1.0, 3600.0, "s")
         if isinstance(self.intervals, bool) or not isinstance(self.intervals, int) or not 4 <= self.intervals <= 2000:
             raise ParameterError("intervals", f"expected a whole number in [4, 2000], got {self.intervals!r}")
         _number("clearance_margin", self.clearance_margin, 0.0, 1000.0, "m")
@@ -58,3 +71,7 @@ class OptimizeSettings:
             _number("final_height_min", self.final_height_min, 0.0, 10000.0, "m")
         if self.final_vertical_speed_min is not None:
             _number("final_vertical_speed_min", self.final_vertical_speed_min, -20.0, 20.0, "m/s")
+
+    def auto_horizon(self, has_obstacles: bool) -> bool:
+        """Whether the flight's end is the passing of the last obstacle (explicit auto, or the default with obstacles)."""
+        return self.horizon == AUTO or (self.horizon is None and has_obstacles)

@@ -23,9 +23,10 @@ import numpy as np
 from .analysis import closed_forms
 from .compiled import compiled, evaluate
 from .errors import SolverError
-from .integrate import contact_substeps, fixed_step
+from .integrate import contact_substeps, fixed_step, passing_end
 from .model import Model, ModelOptions, build_model, model_options
 from .params import AfterContact, Method, Scenario, ThermalModel
+from .params import require_number, require_scenario
 from .trajectory import GroundContact, SimulationStatus, Trajectory
 
 __all__ = ["simulate", "integrate", "step_function", "grid_function", "interpreted_grid", "ground_substeps"]
@@ -172,6 +173,35 @@ def _locate_contact(step: ca.Function, x_before: np.ndarray, control: np.ndarray
     return c, state_c
 
 
+#: Steps integrated at a time by a flight of ``auto`` duration before it looks whether it has passed the last obstacle.
+_CHUNK_STEPS = 600
+
+
+def _flight_states(options, method, x0, controls, p, h, settings, substeps, end_distance) -> tuple[np.ndarray, bool]:
+    """Samples from release (len x n_states), and whether an ``auto`` flight passed the last obstacle.
+
+    A fixed duration is one call. An ``auto`` flight is integrated in chunks
+    and cut at :func:`~launchopt.integrate.passing_end`; it stops at the cap
+    (``settings.duration``) if it has not passed by then.
+    """
+    n_steps = controls.shape[1]
+    if not settings.auto:
+        return np.vstack([x0, integrate(options, method, x0, controls, p, h, settings.rtol, settings.atol, substeps)]), True
+    ix = build_model(options).state_index("x")
+    t = h * np.arange(n_steps + 1)
+    pieces, state, k0 = [np.asarray(x0, dtype=float)[None, :]], x0, 0
+    while k0 < n_steps:
+        k1 = min(n_steps, k0 + _CHUNK_STEPS)
+        piece = integrate(options, method, state, controls[:, k0:k1], p, h, settings.rtol, settings.atol, substeps)
+        pieces.append(piece)
+        state, k0 = piece[-1], k1
+        states = np.vstack(pieces)
+        end = passing_end(t[: len(states)], states[:, ix], end_distance, settings.tail)
+        if end is not None:
+            return states[: end + 1], True
+    return np.vstack(pieces), False
+
+
 def step_controls(burners, t: np.ndarray) -> np.ndarray:
     """``burners.fraction(t[k], t[k + 1])`` for every step, vectorised (same arithmetic, same order). [-]"""
     t0, t1 = t[:-1], t[1:]
@@ -219,7 +249,11 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     ------
     SolverError
         The integrator failed or produced non-finite values.
+    TypeError
+        ``scenario`` is not a Scenario, or ``step`` not a number (a bool is not).
     """
+    require_scenario(scenario, "simulate")
+    require_number(step, "simulate", "step", "s")
     settings = scenario.simulation
     method = settings.method if method is None else Method.parse(method)
     if step is not None:  # validated like a scenario's step: [1e-4, 10] s, <= duration, <= 1e6 steps
@@ -267,10 +301,18 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
 
     try:
         substeps = ground_substeps(options, method, h, [scenario.ground])
-        states = np.vstack([x0, integrate(options, method, x0, controls, p, h, settings.rtol, settings.atol, substeps)])
+        states, passed = _flight_states(options, method, x0, controls, p, h, settings, substeps, scenario.end_distance)
     except RuntimeError as exc:
         reason = next((line for line in str(exc).splitlines() if "returned" in line), str(exc).splitlines()[-1])
         raise SolverError(f"scenario {scenario.name!r}: {method.value} integration failed: {reason.strip()}", status="integrator_error") from exc
+    t, controls, control_samples = t[: len(states)], controls[:, : len(states) - 1], control_samples[: len(states)]
+    ending = SimulationStatus.COMPLETED, "reached the end of the horizon"
+    if settings.auto:
+        ix = model.state_index("x")
+        ending = (SimulationStatus.COMPLETED, f"passed the last obstacle's end at {scenario.end_distance:g} m") if passed else (
+            SimulationStatus.NOT_REACHED,
+            f"the last obstacle's end at {scenario.end_distance:g} m is not reached within {settings.duration:g} s: the balloon is "
+            f"{states[-1, ix]:.1f} m downwind at {states[-1, z_index]:.1f} m then (raise simulation.max_duration, or check the wind)")
 
     z = states[:, z_index]
     if held and not np.any(z > 0.0):
@@ -281,7 +323,7 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     crossing[0] |= (not held) and z[0] <= 0.0 and z[1] < 0.0
     steps_with_contact = np.nonzero(crossing)[0]
     if steps_with_contact.size == 0:
-        return finish(t, states, control_samples, SimulationStatus.COMPLETED, "reached the end of the horizon")
+        return finish(t, states, control_samples, *ending)
     if not continues:
         steps_with_contact = steps_with_contact[:1]
     stepper = step_function(options, method, settings.rtol, settings.atol, substeps)
@@ -294,7 +336,9 @@ def simulate(scenario: Scenario, method: Method | str | None = None, step: float
     first = contacts[0]
     if continues:
         message = f"{len(contacts)} ground contact(s), the first at {first.time:.2f} s, {first.distance:.1f} m downwind"
-        return finish(t, states, control_samples, SimulationStatus.COMPLETED, message, contacts)
+        if ending[0] is SimulationStatus.NOT_REACHED:
+            return finish(t, states, control_samples, ending[0], f"{ending[1]}; {message}", contacts)
+        return finish(t, states, control_samples, SimulationStatus.GROUND_CONTACT, message, contacts)
     k = int(steps_with_contact[0])
     t = np.append(t[: k + 1], first.time)
     states = np.vstack([states[: k + 1], contact_states[0]])

@@ -15,11 +15,12 @@ __all__ = ["SimulationStatus", "GroundContact", "Trajectory"]
 
 
 class SimulationStatus(str, Enum):
-    """How a simulation ended. All three are successful integrations."""
+    """How a simulation ended. All four are successful integrations."""
 
-    COMPLETED = "completed"  #: reached the end of the horizon (possibly after ground contacts)
-    GROUND_CONTACT = "ground_contact"  #: stopped at the first touchdown (ground.after_contact: stop)
+    COMPLETED = "completed"  #: reached the end of the flight without touching the ground after lift-off
+    GROUND_CONTACT = "ground_contact"  #: touched the ground after lift-off (stopped there, or rebounded and went on)
     NO_LIFTOFF = "no_liftoff"  #: launch condition (Eq. 5) not met: the balloon stays on the ground
+    NOT_REACHED = "not_reached"  #: duration auto: the last obstacle was not passed within the longest flight
 
 
 @dataclass(frozen=True)

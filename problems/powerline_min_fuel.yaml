@@ -33,8 +33,9 @@ obstacles:
   - {name: powerline, distance: 150 m, width: 0 m, height: 30 m}
 optimize:
   task: min_fuel
-  horizon: 45 s
-  intervals: 100
+  horizon: auto                  # until the powerline is passed (tail 0 s), at most max_horizon (600 s)
+  tail: 0 s
+  intervals: 100                 # per 60 s of flight with horizon auto
   clearance_margin: 2 m
   reaction_delay: 1 s
   min_burn: 2 s

@@ -23,8 +23,9 @@ obstacles:
   - {name: powerline, distance: 150 m, width: 0 m, height: 15 m}
 optimize:
   task: min_launch_temperature
-  horizon: 60 s
-  intervals: 60
+  horizon: auto                  # until the powerline is passed (tail 0 s), at most max_horizon (600 s)
+  tail: 0 s
+  intervals: 60                  # per 60 s of flight with horizon auto
   clearance_margin: 2 m
   max_envelope_temperature: 120 degC
 simulation:

@@ -65,8 +65,8 @@ def test_simulate_many_equals_separate_rk4_simulations(case_u, after_contact):
         summary, flat = _reference(scenario, {"wind.speed": WIND[i], "balloon.inert_mass": MASS[i]}, "rk4")
         _assert_point_matches(columns, i, summary, flat)
         statuses.add((summary["status"], flat["event_ground_contact"]))
-    touch = "ground_contact" if after_contact is AfterContact.STOP else "completed"
-    assert {("no_liftoff", False), ("completed", False), (touch, True)} <= statuses  # every branch is exercised
+    # A touchdown is ground_contact whether the flight stopped there or rebounded (issue 13: one meaning per status).
+    assert {("no_liftoff", False), ("completed", False), ("ground_contact", True)} <= statuses  # every branch is exercised
 
 
 # Each point is built as a view of the base with only its changed sections (the dataclasses'

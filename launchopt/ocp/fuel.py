@@ -34,6 +34,7 @@ from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario, ThermalModel
 from .collocation import CollocationMethod, CollocationScheme, collocation_scheme
+from .horizon import cut_guess, flight_end_words, flight_intervals, flight_span, ground_only, not_reached_message
 from .launch import DEFAULT_IPOPT_OPTIONS, LaunchNlp, LaunchObjective, PhasePlan, launch_nlp, launch_values, plan_phases
 from .nlp import NlpSolution
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION, PilotPlan, pilot_burns, verify_plan
@@ -123,32 +124,49 @@ def solve_with_burners(
     options = model_options(scenario, smooth_abs=smooth_abs)
     model = build_model(options)
     p = model.parameters(scenario)
-    horizon = scenario.simulation.duration
+    span = flight_span(scenario, clearance)
+    horizon = span.duration
     hot = replace(scenario, launch=replace(scenario.launch, envelope_temperature=max_temperature)) if free_release else scenario
-    hottest, guess_t, guess_states = hottest_schedule(hot, max_temperature, reaction_delay)
+    until = (span.end_distance, span.tail) if span.auto else None
+    hottest, guess_t, guess_states = hottest_schedule(hot, max_temperature, reaction_delay, until=until)
+    ix = model.state_index("x")
+    cut = cut_guess(span, guess_t, guess_states, ix)
+    if cut is None:
+        end = guess_states[-1]
+        what = f"the flight {'released at ' + celsius(max_temperature) + ' ' if free_release else ''}with full burners from {reaction_delay:g} s"
+        return not_reached_message(span, clearance, end[ix], end[model.state_index("z")], what)
+    guess_t, guess_states = cut
     fixed = (reaction_delay,) if reaction_delay > 0.0 else ()
-    plan = plan_phases(clearance, guess_t, guess_states[:, model.state_index("x")], intervals, fixed_times=fixed)
+    if span.auto and fixed and reaction_delay >= guess_t[-1] - 1e-6:
+        raise ParameterError("reaction_delay", f"expected a reaction delay before the flight passes the last obstacle "
+                             f"({guess_t[-1]:.1f} s for the hottest flight), got {reaction_delay:g} s")
+    n = flight_intervals(span, intervals, float(guess_t[-1]))
+    plan = plan_phases(clearance, guess_t, guess_states[:, ix], n, fixed_times=fixed)
     started = time.perf_counter()
-    problem = launch_nlp(options, scheme.key, plan.intervals, True, objective, solver_options, plan.fixed_boundaries)
+    problem = launch_nlp(options, scheme.key, plan.intervals, True, objective, solver_options, plan.fixed_boundaries, span.auto)
     build_time = time.perf_counter() - started
     values = launch_values(
         problem, plan, parameters=p, horizon=horizon, initial_state=model.scenario_initial_state(scenario),
         free_initial=("Tg",) if free_release else (), temperature_range=(scenario.site.temperature, max_temperature),
         guess_t=guess_t, guess_states=guess_states, guess_controls=hottest.at(guess_t)[:, None],
-        burners_from=reaction_delay, final_bounds=dict(final_bounds), fuel_weight=fuel_weight,
+        burners_from=reaction_delay, final_bounds=dict(final_bounds), fuel_weight=fuel_weight, tail=span.tail,
     )
     return BurnerSolve(problem, plan, problem.nlp.solve(**values), build_time, hottest, hot)
 
 
-def diagnose_burning(diagnosis: Verification, max_temperature: float, reaction_delay: float, horizon: float, prefix: str) -> str:
-    """Plain words for why even the hottest flight allowed fails."""
+def diagnose_burning(diagnosis: Verification, max_temperature: float, reaction_delay: float, horizon, prefix: str) -> str:
+    """Plain words for why even the hottest flight allowed fails; ``horizon`` a number [s] or the words for the flight's end."""
+    if not isinstance(horizon, str):
+        horizon = f"the {horizon:g} s horizon"
     how = f"with full burners from {reaction_delay:g} s and T_g held at {celsius(max_temperature)}"
     if diagnosis.trajectory is None:
         return f"{prefix}: even the flight {how} could not be simulated: {diagnosis.message}"
     reasons = []
     for check in diagnosis.failures:
         if check.kind is CheckKind.GROUND:
-            reasons.append(f"the balloon is back on the ground before the {horizon:g} s horizon even {how}")
+            reasons.append(f"the balloon is back on the ground before {horizon} even {how}")
+        elif check.kind is CheckKind.OBSTACLE and check.achieved is None:
+            reasons.append(f"{check.name} {check.where} needs {check.required:.2f} m; the balloon does not get there {how}")
         elif check.kind is CheckKind.OBSTACLE and check.achieved is not None and check.achieved <= 0.0:
             reasons.append(f"{check.name} {check.where} needs {check.required:.2f} m; the balloon is back on the ground before it gets there")
         elif check.kind is CheckKind.OBSTACLE and check.achieved is not None:
@@ -270,6 +288,8 @@ def min_fuel(
     release = _number("release_temperature", release, scenario.site.temperature, limit, "K (ambient to never-exceed)")
     scenario = replace(scenario, launch=replace(scenario.launch, envelope_temperature=release),
                        burners=replace(scenario.burners, schedule=()))
+    if scenario.simulation.auto:  # the flight ends at the last of the obstacles planned for
+        scenario = replace(scenario, obstacles=clearance.obstacles) if clearance.obstacles else ground_only(scenario, flight_span(scenario, clearance))
     reaction_delay = float(reaction_delay)
     grounded = _no_liftoff(scenario, clearance, limit, reaction_delay)
     if grounded is not None:
@@ -280,6 +300,15 @@ def min_fuel(
         intervals=intervals, scheme=collocation_scheme(method, degree), smooth_abs=smooth_abs, solver_options=solver_options,
         final_bounds=final_bounds,
     )
+    if isinstance(solved, str):  # not reached: the least propane that keeps it off the ground over the longest flight
+        from .tasks import not_reached_result
+
+        span = flight_span(scenario, clearance)
+        ground = min_fuel(ground_only(scenario, span), ClearanceRequirement(margin=clearance.margin), max_envelope_temperature=limit,
+                          reaction_delay=reaction_delay, min_final_height=min_final_height, min_final_climb_rate=min_final_climb_rate,
+                          min_burn=min_burn, plan_resolution=plan_resolution, intervals=flight_intervals(span, intervals, span.duration),
+                          method=method, degree=degree, smooth_abs=smooth_abs, tolerance=tolerance, ipopt_options=ipopt_options)
+        return not_reached_result(solved, ground, clearance)
     status, horizon = solved.status, scenario.simulation.duration
     finals = {"min_final_height": min_final_height, "min_final_climb_rate": min_final_climb_rate}
     verification = diagnosis = schedule = pilot = None
@@ -298,7 +327,7 @@ def min_fuel(
         diagnosis = verify_schedule(scenario, solved.hottest, clearance, limit, tolerance=tolerance, **finals)
         if not diagnosis.clears:
             status = OptimizationStatus.INFEASIBLE
-            message = diagnose_burning(diagnosis, limit, reaction_delay, horizon, "no burner schedule clears")
+            message = diagnose_burning(diagnosis, limit, reaction_delay, flight_end_words(scenario), "no burner schedule clears")
         else:
             message = (f"Ipopt stopped ({solved.solution.return_status}) although the flight with full burners from "
                        f"{reaction_delay:g} s clears every constraint, so the problem is feasible: see solver_status")

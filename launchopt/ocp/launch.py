@@ -74,6 +74,7 @@ class LaunchNlp:
     objective: LaunchObjective
     build_time: float  #: [s]
     fixed_boundaries: tuple[int, ...] = ()  #: boundaries whose time is an NLP parameter
+    free_horizon: bool = False  #: the flight ends a fixed tail after the last boundary (horizon: auto)
 
     @property
     def n_intervals(self) -> int:
@@ -89,6 +90,7 @@ def launch_nlp(
     objective: LaunchObjective,
     ipopt_options: tuple[tuple[str, Any], ...] = (),
     fixed_boundaries: tuple[int, ...] = (),
+    free_horizon: bool = False,
 ) -> LaunchNlp:
     """Build (once per structure) the collocation NLP of a launch.
 
@@ -109,6 +111,10 @@ def launch_nlp(
         Extra solver options (hashable form).
     fixed_boundaries : tuple of int
         Boundaries (of the :class:`PhasePlan`) at a fixed time.
+    free_horizon : bool
+        The flight's length is free (``horizon: auto``): the last phase, after
+        the last obstacle edge, lasts the NLP parameter ``horizon`` (the tail),
+        and the whole flight at most the parameter ``max_horizon``.
 
     Notes
     -----
@@ -149,7 +155,12 @@ def launch_nlp(
     collocation, continuity = collocation_defects(model.rhs, scheme, nodes, points, controls, lengths, p)
     nlp.constrain("collocation", collocation, scale=ca.repmat(state_scale, 1, n * d))
     nlp.constrain("continuity", continuity, scale=ca.repmat(state_scale, 1, n))
-    nlp.constrain("horizon", ca.sum1(durations) - horizon, scale=horizon)
+    if free_horizon:
+        max_horizon = nlp.parameter("max_horizon")
+        nlp.constrain("horizon", durations[len(intervals) - 1] - horizon)
+        nlp.constrain("max_horizon", (ca.sum1(durations) - max_horizon) / max_horizon, lower=-np.inf, upper=0.0)
+    else:
+        nlp.constrain("horizon", ca.sum1(durations) - horizon, scale=horizon)
     if fixed_boundaries:
         elapsed = ca.vertcat(*[ca.sum1(durations[: k + 1]) for k in fixed_boundaries])
         nlp.constrain("boundary_times", elapsed - boundary_times, scale=horizon)
@@ -161,7 +172,7 @@ def launch_nlp(
         cost = (nodes[j, n] - state_offset[j]) / state_scale[j]
     built = nlp.build(cost, dict(ipopt_options))
     return LaunchNlp(built, model, scheme, tuple(intervals), free_controls, objective, time.perf_counter() - started,
-                     tuple(fixed_boundaries))
+                     tuple(fixed_boundaries), free_horizon)
 
 
 def state_scaling(model: Model, guess_states: np.ndarray, temperature_range: tuple[float, float], least_height: float):
@@ -205,6 +216,7 @@ def launch_values(
     burners_from: float = 0.0,
     final_bounds: dict[str, tuple[float, float]] | None = None,
     fuel_weight: float = 0.0,
+    tail: float = 0.0,
 ) -> dict[str, Any]:
     """Parameters, scaling, bounds and guess of a built launch NLP, as ``BuiltNlp.solve`` keywords.
 
@@ -217,7 +229,7 @@ def launch_values(
     parameters : numpy.ndarray
         The model's parameter vector p. [SI]
     horizon : float
-        Duration after release. [s]
+        Duration after release; with a free horizon, the longest flight allowed. [s]
     initial_state : numpy.ndarray
         State at release; entries named in ``free_initial`` are decisions instead.
     free_initial : tuple of str
@@ -235,11 +247,16 @@ def launch_values(
         ``{state: (lower, upper)}`` at the horizon (terminal requirements). [SI]
     fuel_weight : float
         Weight of the final fuel in the RELEASE_TEMPERATURE objective. [K/kg]
+    tail : float
+        With a free horizon: the flight after the last boundary (at least
+        :data:`MIN_PHASE_DURATION`). [s]
     """
     model, scheme = problem.model, problem.scheme
     d, n = scheme.degree, problem.n_intervals
     offsets = plan.node_offsets
-    boundary_times = np.array([0.0] + [b.guess_time for b in plan.boundaries] + [horizon])
+    tail = max(float(tail), MIN_PHASE_DURATION)
+    guess_end = plan.boundaries[-1].guess_time + tail if problem.free_horizon else horizon
+    boundary_times = np.array([0.0] + [b.guess_time for b in plan.boundaries] + [guess_end])
     durations = np.maximum(np.diff(boundary_times), MIN_PHASE_DURATION)
     lengths = np.concatenate([np.full(count, durations[k] / count) for k, count in enumerate(plan.intervals)])
     node_times = np.concatenate([[0.0], np.cumsum(lengths)])
@@ -276,8 +293,9 @@ def launch_values(
         node_low[i, n], node_high[i, n] = max(node_low[i, n], low), min(node_high[i, n], high)
     fixed = [b.guess_time for b in plan.boundaries if b.fixed_time]
     values: dict[str, Any] = {
-        "parameters": {"model": parameters, "horizon": horizon, "boundary_times": np.array(fixed), "fuel_weight": fuel_weight},
-        "scaling": {"state": (state_offsets, state_scales), "duration": (0.0, horizon), "control": (0.0, 1.0)},
+        "parameters": {"model": parameters, "horizon": tail if problem.free_horizon else horizon, "boundary_times": np.array(fixed),
+                       "fuel_weight": fuel_weight},
+        "scaling": {"state": (state_offsets, state_scales), "duration": (0.0, guess_end), "control": (0.0, 1.0)},
         "bounds": {
             "X": (node_low, node_high),
             "Xc": (point_low, point_high),
@@ -285,6 +303,8 @@ def launch_values(
         },
         "guess": {"X": nodes_guess, "Xc": _interpolate(guess_t, guess_states, point_times), "durations": durations},
     }
+    if problem.free_horizon:
+        values["parameters"]["max_horizon"] = horizon
     if problem.free_controls:
         upper = np.ones((model.n_controls, n))
         if burners_from > 0.0:

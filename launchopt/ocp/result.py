@@ -42,6 +42,7 @@ class OptimizationStatus(str, Enum):
     INVALID_NUMBER = "invalid_number"  #: NaN or inf in the functions or the solution
     SOLVER_ERROR = "solver_error"  #: any other failure of Ipopt
     VERIFICATION_FAILED = "verification_failed"  #: Ipopt converged but the re-simulation violates a constraint
+    NOT_REACHED = "not_reached"  #: an obstacle is not reached within the longest flight; the ground-only answer is given
 
     @property
     def is_success(self) -> bool:

@@ -31,6 +31,7 @@ from ..errors import SolverError
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Burners, Method, Scenario
+from ..integrate import passing_end
 from ..simulate import grid_function, integrate
 from ..trajectory import SimulationStatus, Trajectory
 from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_flight, failed_verification
@@ -220,7 +221,7 @@ def verify_schedule(
 
 
 def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burners_from: float = 0.0,
-                     step: float = 0.1) -> tuple[BurnerSchedule, np.ndarray, np.ndarray]:
+                     step: float = 0.1, until: tuple[float, float] | None = None) -> tuple[BurnerSchedule, np.ndarray, np.ndarray]:
     """Burners off until ``burners_from``, then as much heat as T_g <= the limit allows.
 
     Each step of length ``step`` gets the q (clipped to [0, 1]) whose
@@ -255,6 +256,11 @@ def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burner
             b = float(model.rhs(x, 1.0, p)[it]) - a
             fractions[k] = 0.0 if b <= 0.0 else float(np.clip(((target - x[it]) / h - a) / b, 0.0, 1.0))
         states[k + 1] = np.asarray(advance(x, fractions[k], p, h)).ravel()
+        if until is not None and (k % 50 == 49 or k == n_steps - 1):
+            end = passing_end(t[: k + 2], states[: k + 2, model.state_index("x")], *until)
+            if end is not None:
+                t, states, fractions = t[: end + 1], states[: end + 1], fractions[:end]
+                break
     if not np.all(np.isfinite(states)):
         raise SolverError("hottest flight: non-finite states", status="non_finite")
     return BurnerSchedule(t, fractions), t, states

@@ -69,8 +69,9 @@ def collocation_trajectory(problem: LaunchNlp, plan: PhasePlan, variables: Mappi
 
 
 def burner_schedule(problem: LaunchNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray], horizon: float) -> BurnerSchedule:
-    """The solution's burner fraction, held over each collocation interval (the last edge set to the horizon)."""
+    """The solution's burner fraction, held over each collocation interval (the last edge set to a fixed horizon)."""
     edges = node_times(plan, variables)
-    edges[-1] = horizon  # the durations sum to the horizon to Ipopt's tolerance
+    if not problem.free_horizon:
+        edges[-1] = horizon  # the durations sum to the horizon to Ipopt's tolerance
     fractions = variables["U"][problem.model.control_names.index("burner_fraction")] if problem.free_controls else np.zeros(edges.size - 1)
     return BurnerSchedule(np.maximum.accumulate(edges), fractions)

@@ -24,6 +24,7 @@ from ..obstacles import ClearanceRequirement
 from ..params import Scenario
 from .collocation import CollocationMethod, collocation_scheme
 from .flight import free_flight
+from .horizon import cut_guess, flight_end_words, flight_intervals, flight_span, ground_only, not_reached_message
 from .fuel import DEFAULT_FUEL_WEIGHT, BurnerSolve, burner_inputs, diagnose_burning, make_pilot_plan, solve_with_burners
 from .launch import DEFAULT_IPOPT_OPTIONS, LaunchObjective, launch_nlp, launch_values, plan_phases
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
@@ -32,26 +33,29 @@ from .schedule import verify_schedule
 from .solution import burner_schedule, celsius, check_inputs, collocation_trajectory
 from .verify import HEIGHT_TOLERANCE, CheckKind, Verification, verify_launch
 
-__all__ = ["DEFAULT_SMOOTH_ABS", "min_launch_temperature"]
+__all__ = ["DEFAULT_SMOOTH_ABS", "min_launch_temperature", "not_reached_result"]
 
 #: Smoothing of |v| v in the NLP, v sqrt(v^2 + eps^2): its error is below eps^2 / 2 = 5e-7 (m/s)^2,
 #: a vertical acceleration of ~5e-9 m/s^2 for case U, about 1e-5 m of height over 60 s. [m/s]
 DEFAULT_SMOOTH_ABS = 1e-3
 
 
-def _diagnose(diagnosis: Verification, max_temperature: float, horizon: float) -> str:
+def _diagnose(diagnosis: Verification, max_temperature: float, scenario) -> str:
     """Plain words for why no release temperature up to the limit works (frozen T_g, no burners)."""
     if diagnosis.trajectory is None:
         return f"even the flight at {celsius(max_temperature)} could not be simulated: {diagnosis.message}"
     reasons = []
+    contact = diagnosis.continued_from
     for check in diagnosis.failures:
         if check.kind is CheckKind.GROUND:
             if not diagnosis.trajectory.lifted_off:
                 reasons.append(f"the balloon does not lift off at {celsius(max_temperature)} (Eq. 5 not met)")
             else:
-                contact = diagnosis.continued_from
                 when = "" if contact is None else f" (ground contact at {contact:.1f} s)"
-                reasons.append(f"the balloon is back on the ground before the {horizon:g} s horizon even at {celsius(max_temperature)}{when}")
+                reasons.append(f"the balloon is back on the ground before {flight_end_words(scenario)} even at {celsius(max_temperature)}{when}")
+        elif check.kind is CheckKind.OBSTACLE and check.achieved is None:
+            why = "the balloon is back on the ground long before it gets there" if contact is not None else "it is not reached"
+            reasons.append(f"{check.name} {check.where} needs {check.required:.2f} m; {why}")
         elif check.kind is CheckKind.OBSTACLE and check.achieved <= 0.0:
             reasons.append(f"{check.name} {check.where} needs {check.required:.2f} m; the balloon is back on the ground before it gets there")
         elif check.kind is CheckKind.OBSTACLE:
@@ -65,24 +69,42 @@ def _diagnose(diagnosis: Verification, max_temperature: float, horizon: float) -
 
 
 def _solve(scenario, clearance, max_temperature, intervals, scheme, smooth_abs, solver_options):
-    """Guess flight, phase plan, (cached) built NLP and one Ipopt solve."""
+    """Guess flight, phase plan, (cached) built NLP and one Ipopt solve; a str (why) when the obstacles are not reached."""
     options = model_options(scenario, smooth_abs=smooth_abs)
     model = build_model(options)
     p = model.parameters(scenario)
-    horizon = scenario.simulation.duration
+    span = flight_span(scenario, clearance)
+    horizon = span.duration
     initial_state = model.scenario_initial_state(scenario)
     guess_start = initial_state.copy()
     guess_start[model.state_index("Tg")] = max_temperature  # drifts furthest; feasible if anything is
     guess_t, guess_states = free_flight(options, p, guess_start, horizon, horizon / 1200.0)
-    plan = plan_phases(clearance, guess_t, guess_states[:, model.state_index("x")], intervals)
+    ix = model.state_index("x")
+    cut = cut_guess(span, guess_t, guess_states, ix)
+    if cut is None:
+        end = guess_states[-1]
+        return not_reached_message(span, clearance, end[ix], end[model.state_index("z")], f"the flight released at {celsius(max_temperature)}")
+    guess_t, guess_states = cut
+    plan = plan_phases(clearance, guess_t, guess_states[:, ix], flight_intervals(span, intervals, float(guess_t[-1])))
     started = time.perf_counter()
-    problem = launch_nlp(options, scheme.key, plan.intervals, False, LaunchObjective.RELEASE_TEMPERATURE, solver_options)
+    problem = launch_nlp(options, scheme.key, plan.intervals, False, LaunchObjective.RELEASE_TEMPERATURE, solver_options,
+                         free_horizon=span.auto)
     build_time = time.perf_counter() - started
     values = launch_values(
         problem, plan, parameters=p, horizon=horizon, initial_state=initial_state, free_initial=("Tg",),
         temperature_range=(scenario.site.temperature, max_temperature), guess_t=guess_t, guess_states=guess_states,
+        tail=span.tail,
     )
     return problem, plan, problem.nlp.solve(**values), build_time
+
+
+def not_reached_result(why: str, ground_only: OptimizationResult, clearance: ClearanceRequirement) -> OptimizationResult:
+    """NOT_REACHED with the ground-only answer; INFEASIBLE if even that has none (the ground alone cannot be met)."""
+    if ground_only.status is OptimizationStatus.INFEASIBLE:
+        return replace(ground_only, message=f"{why}; and {ground_only.message}", clearance=clearance)
+    answer = "" if not ground_only.success else " (the answer over the whole flight, ground only)"
+    return replace(ground_only, status=OptimizationStatus.NOT_REACHED, success=False, clearance=clearance,
+                   message=f"{why}; without it: {ground_only.message}{answer}")
 
 
 def _judge(scenario, clearance, max_temperature, tolerance, status, temperature, solver_status):
@@ -96,7 +118,7 @@ def _judge(scenario, clearance, max_temperature, tolerance, status, temperature,
     hottest = replace(scenario, launch=replace(scenario.launch, envelope_temperature=max_temperature))
     diagnosis = verify_launch(hottest, clearance, max_temperature, tolerance=tolerance)
     if not diagnosis.clears:
-        return OptimizationStatus.INFEASIBLE, _diagnose(diagnosis, max_temperature, scenario.simulation.duration), None, diagnosis
+        return OptimizationStatus.INFEASIBLE, _diagnose(diagnosis, max_temperature, scenario), None, diagnosis
     message = (
         f"Ipopt stopped ({solver_status}) although the flight at {celsius(max_temperature)} "
         f"clears every constraint, so the problem is feasible: see solver_status"
@@ -128,7 +150,7 @@ def _burning_result(scenario, clearance, limit, reaction_delay, tolerance, solve
         diagnosis = verify_schedule(solved.hottest_scenario, solved.hottest, clearance, limit, tolerance=tolerance, **finals)
         if not diagnosis.clears:
             status = OptimizationStatus.INFEASIBLE
-            message = diagnose_burning(diagnosis, limit, reaction_delay, horizon,
+            message = diagnose_burning(diagnosis, limit, reaction_delay, flight_end_words(scenario),
                                        f"no release temperature up to {celsius(limit)} clears, whatever the burners do")
         else:
             message = (f"Ipopt stopped ({solved.solution.return_status}) although the flight released at {celsius(limit)} "
@@ -246,6 +268,8 @@ def min_launch_temperature(
     """
     clearance = ClearanceRequirement() if clearance is None else clearance
     scenario = replace(scenario, burners=replace(scenario.burners, schedule=()))
+    if scenario.simulation.auto:  # the flight ends at the last of the obstacles planned for
+        scenario = replace(scenario, obstacles=clearance.obstacles) if clearance.obstacles else ground_only(scenario, flight_span(scenario, clearance))
     if max_envelope_temperature is None:
         max_envelope_temperature = scenario.thermal.never_exceed_temperature
     check_inputs(scenario, clearance, max_envelope_temperature, intervals)
@@ -262,13 +286,28 @@ def min_launch_temperature(
             reaction_delay=float(reaction_delay), intervals=intervals, scheme=collocation_scheme(method, degree),
             smooth_abs=smooth_abs, solver_options=solver_options, final_bounds=final_bounds, fuel_weight=float(fuel_weight),
         )
+        if isinstance(solved, str):
+            span = flight_span(scenario, clearance)
+            ground = min_launch_temperature(
+                ground_only(scenario, span), ClearanceRequirement(margin=clearance.margin), max_envelope_temperature=max_envelope_temperature,
+                intervals=flight_intervals(span, intervals, span.duration), method=method, degree=degree, smooth_abs=smooth_abs,
+                tolerance=tolerance, ipopt_options=ipopt_options, burners_allowed=True, reaction_delay=reaction_delay,
+                fuel_weight=fuel_weight, min_final_height=min_final_height, min_final_climb_rate=min_final_climb_rate,
+                min_burn=min_burn, plan_resolution=plan_resolution)
+            return not_reached_result(solved, ground, clearance)
         return _burning_result(scenario, clearance, max_envelope_temperature, float(reaction_delay), tolerance, solved,
                                final_bounds, min_burn, plan_resolution)
     if min_final_height is not None or min_final_climb_rate is not None:
         raise ParameterError("min_final_height", "terminal requirements need the burners (burners_allowed)")
-    problem, plan, solution, build_time = _solve(
-        scenario, clearance, max_envelope_temperature, intervals, collocation_scheme(method, degree), smooth_abs, solver_options
-    )
+    solved = _solve(scenario, clearance, max_envelope_temperature, intervals, collocation_scheme(method, degree), smooth_abs, solver_options)
+    if isinstance(solved, str):  # not reached: answer what can be answered, the ground over the longest flight
+        ground = min_launch_temperature(
+            ground_only(scenario, flight_span(scenario, clearance)), ClearanceRequirement(margin=clearance.margin),
+            max_envelope_temperature=max_envelope_temperature, intervals=flight_intervals(flight_span(scenario, clearance), intervals,
+                                                                                          scenario.simulation.duration),
+            method=method, degree=degree, smooth_abs=smooth_abs, tolerance=tolerance, ipopt_options=ipopt_options)
+        return not_reached_result(solved, ground, clearance)
+    problem, plan, solution, build_time = solved
     temperature = float(solution.variables["X"][problem.model.state_index("Tg"), 0])
     finite = all(np.all(np.isfinite(v)) for v in solution.variables.values())
     status = status_from_ipopt(solution.return_status) if finite else OptimizationStatus.INVALID_NUMBER

@@ -34,6 +34,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import SolverError
+from ..integrate import passing_end
 from ..model import model_options, build_model
 from ..obstacles import ClearanceRequirement, achieved_clearance
 from ..params import AfterContact, Scenario
@@ -212,7 +213,9 @@ def _judge_flight(scenario: Scenario, step: float, rtol: float, atol: float):
     t, states = trajectory.t, trajectory.states
     continued_from = None
     remaining = settings.duration - float(t[-1])
-    if trajectory.status is not SimulationStatus.COMPLETED and remaining > 1e-9:
+    # Touched down, or never lifted: the flight goes on without the ground (the NLP's ODE), so the
+    # ground check measures how far below it the balloon would be.
+    if trajectory.status in (SimulationStatus.GROUND_CONTACT, SimulationStatus.NO_LIFTOFF) and remaining > 1e-9:
         options = model_options(scenario)  # no ground model: the NLP's ODE
         p = build_model(options).parameters(scenario)
         n_steps = max(1, math.ceil(remaining / step - 1e-9))
@@ -222,6 +225,10 @@ def _judge_flight(scenario: Scenario, step: float, rtol: float, atol: float):
         continued_from = float(t[-1])
         t = np.concatenate([t, t[-1] + t_more[1:]])
         states = np.vstack([states, states_more[1:]])
+        if settings.auto:  # the same flight as the NLP's: until the last obstacle is passed (plus the tail)
+            end = passing_end(t, states[:, trajectory.state_names.index("x")], scenario.end_distance, settings.tail)
+            if end is not None:
+                t, states = t[: end + 1], states[: end + 1]
     return trajectory, t, states, continued_from
 
 

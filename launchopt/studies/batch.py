@@ -48,12 +48,14 @@ import numpy as np
 from ..errors import ParameterError, ScenarioError, SolverError
 from ..model import build_model, model_options
 from ..params import AfterContact, Method, Scenario, ThermalModel
+from ..params import require_scenario
 from ..scenario import SCHEMA
 from ..compiled import compiled, compiler_available, evaluate, jit_setting
 from ..simulate import _fixed_step, ground_substeps, simulate, step_function
 from ..trajectory import quadratic_peak
 from .execute import available_cpus
 from .keys import KeyKind, resolve_key
+from .keys import check_overrides
 from .points import Points, View, parameter_matrix, reads, recomputed_entries
 from .results import flatten
 
@@ -318,7 +320,11 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
     ------
     ScenarioError
         Unknown key, a key that changes the model or its grid, or values of unequal length.
+    TypeError
+        ``scenario`` is not a Scenario, or a value is not a number (a bool is not).
     """
+    require_scenario(scenario, "simulate_many")
+    check_overrides(overrides, "simulate_many")
     method = Method.RK4 if method is None else Method.parse(method)
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size: expected a whole number >= 1, got {batch_size!r}")
@@ -336,7 +342,7 @@ def simulate_many(scenario: Scenario, overrides: Mapping[str, Any], method: Meth
     columns = _empty_columns(count, arrays)
     points = Points(scenario, keys)
     rows = np.column_stack([arrays[key] for key in keys]).tolist() if keys else [[]] * count
-    if method is Method.CVODES:
+    if method is Method.CVODES or scenario.simulation.auto:  # point by point (auto: each flight ends where it passes)
         for i, view in _views(points, rows, range(count), columns).items():
             try:
                 _store(columns, i, _from_summary(simulate(points.scenario(view), method=method).summary()))
@@ -578,7 +584,7 @@ def _finish_group(base, indices, states, held, t, controls, p, h, limits, steppe
         return
     values = _summary_columns(t, states[ok] if ok.size < finite.size else states, model.state_names, stops[ok], located, ok, limits[ok])
     rows = indices[ok]
-    status = np.where(stuck[ok], "no_liftoff", np.where(stops[ok], "ground_contact", "completed"))
+    status = np.where(stuck[ok], "no_liftoff", np.where(touches[ok], "ground_contact", "completed"))
     columns["status"][rows] = status
     columns["success"][rows] = True
     columns["lifted_off"][rows] = status != "no_liftoff"

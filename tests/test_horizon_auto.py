@@ -1,0 +1,89 @@
+"""optimize.horizon: auto — the flight lasts until the last obstacle is passed.
+
+Reference: an independent bisection over the release temperature on the
+paper's equations written again in numpy (tests/reference_model.py) and
+integrated by SciPy's DOP853 with two terminal events, the ground (z = 0
+falling) and the line (x = its distance). A release temperature is feasible
+when the line comes first and the balloon is at least height + margin
+there. Nothing of launchopt is used but the scenario's numbers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import launchopt
+import reference_model as ref_model
+
+ROOT = Path(__file__).resolve().parents[1]
+KNOT = 1852.0 / 3600.0
+
+
+def _scenario(wind: float, distance: float = 150.0, height: float = 15.0):
+    base = launchopt.load_scenario(ROOT / "problems" / "powerline_min_temperature.yaml")
+    line = dataclasses.replace(base.obstacles[0], distance=distance, height=height)
+    return dataclasses.replace(base, wind=dataclasses.replace(base.wind, speed=wind), obstacles=(line,))
+
+
+def _reference_feasible(scenario, temperature: float, cap: float) -> bool:
+    b, site = scenario.balloon, scenario.site
+    c = ref_model.coefficients(b.envelope_volume, b.inert_mass, b.envelope_diameter, b.lift_coefficient, b.drag_coefficient_lateral,
+                               b.drag_coefficient_vertical, b.virtual_mass_coefficient, site.pressure, site.temperature, temperature,
+                               site.gravity, site.gas_constant)
+    w = scenario.wind.speed
+    if ref_model.launch_acceleration(c, w) <= 0.0:
+        return False  # no lift-off: z >= 0 after release needs a positive push at release
+    line = scenario.obstacles[0]
+    required = line.height + scenario.clearance.margin
+
+    def ground(t, y):
+        return y[2] if t > 0.0 else 1.0
+
+    def crossing(t, y):
+        return y[0] - line.distance
+
+    ground.terminal, ground.direction = True, -1.0
+    crossing.terminal, crossing.direction = True, 1.0
+    sol = solve_ivp(ref_model.rhs(c, w), (0.0, cap), [0.0, w, 0.0, 0.0], method="DOP853", rtol=1e-11, atol=1e-11,
+                    events=[ground, crossing])
+    if sol.t_events[1].size == 0 or (sol.t_events[0].size and sol.t_events[0][0] < sol.t_events[1][0]):
+        return False
+    return float(sol.y_events[1][0][2]) >= required
+
+
+def _bisection(scenario, cap: float = 600.0) -> float:
+    low, high = scenario.site.temperature + 1.0, 393.15
+    assert not _reference_feasible(scenario, low, cap) and _reference_feasible(scenario, high, cap)
+    while high - low > 1e-4:
+        mid = 0.5 * (low + high)
+        if _reference_feasible(scenario, mid, cap):
+            high = mid
+        else:
+            low = mid
+    return high
+
+
+@pytest.mark.parametrize("wind_kn, distance", [(2.0, 150.0), (3.0, 150.0), (6.0, 300.0)])
+def test_auto_horizon_matches_an_independent_bisection(wind_kn, distance):
+    scenario = _scenario(wind_kn * KNOT, distance)
+    settings = dataclasses.replace(scenario.optimize, horizon="auto")
+    result = launchopt.optimize(dataclasses.replace(scenario, optimize=settings))
+    expected = _bisection(scenario)
+    assert result.success, result.message
+    # 0.1 K is the issue's bound; collocation at 1-s intervals and the bisection's 1e-4 K give ~1e-3 K.
+    assert result.launch_temperature == pytest.approx(expected, abs=0.1)
+    crossing = result.verification.check("powerline")
+    assert crossing.achieved >= crossing.required - 0.01
+
+
+def test_the_line_is_reached_late_at_low_wind():
+    # The case the fixed 60-s horizon got wrong: at 2 kn the line at 150 m is reached after ~100 s.
+    scenario = _scenario(2.0 * KNOT)
+    result = launchopt.optimize(dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, horizon="auto")))
+    assert result.collocation.t[-1] > 100.0
