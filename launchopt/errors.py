@@ -80,8 +80,8 @@ class ScenarioError(LaunchoptError, ValueError):
         self.file = None if file is None else printable(str(file))
         self.key_path = None if key_path is None else printable(str(key_path))
         self.message = printable(str(message))
-        where = ": ".join(part for part in (self.file, key_path) if part)
-        super().__init__(f"{where}: {message}" if where else message)
+        where = ": ".join(part for part in (self.file, self.key_path) if part)
+        super().__init__(f"{where}: {self.message}" if where else self.message)
 
 
 class SolverError(LaunchoptError, RuntimeError):

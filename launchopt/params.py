@@ -69,8 +69,8 @@ def _check(name: str, value: float, low: float, high: float, unit: str = "", *, 
 
 
 #: The equatorial diameter lies between these multiples of the diameter of the sphere of the
-#: envelope's volume, (6 V / pi)^(1/3). A natural-shape envelope is 0.9-1.0 times it (V = 0.52-0.75
-#: D^3; case U's 18 m for 3,000 m^3 is 1.005). Half is a cylinder 5.3 diameters tall, twice an
+#: envelope's volume, (6 V / pi)^(1/3). A natural-shape envelope, V = 0.5-0.8 D^3, is 0.87-1.0
+#: times it (case U's 18 m for 3,000 m^3: 1.005). Half is a cylinder 5.3 diameters tall, twice an
 #: ellipsoid an eighth as thick as it is wide: beyond any envelope flown, special shapes included.
 DIAMETER_TO_SPHERE = (0.5, 2.0)
 #: Least inert mass per envelope area: the fabric alone. 5 g/m^2 is a quarter of a sky lantern's
@@ -348,23 +348,23 @@ class Distortion:
 
     @classmethod
     def case_d_defaults(cls) -> "Distortion":
-        """The documented defaults, chosen to give the shape of the paper's case D.
+        """The documented defaults: a least-squares fit to the paper's printed case-D figures.
 
-        The paper prints no distortion law. These round values were picked by
-        simulating case D (12 kn, 115 degC, released at 4 m climbing 0.5 m/s,
-        no burner) and comparing with its printed shape: a 3.4 %-per-m/s volume
-        loss (21 % at the 6.2 m/s initial slip) is what turns the initial excess
-        lift negative; +0.025 C_Dx and +0.01 C_Dz per m/s for the dished shape;
-        +0.05 W/(m^2 K) per m/s of forced-convection loss; C_L unchanged. The
-        shape is very sensitive near these values (a marginal launch): see
-        README, "Case D", for the rows reached and missed.
+        The paper prints no distortion law. ``scripts/calibrate_case_d.py``
+        fits these five coefficients to all of its printed case-D figures at
+        once (first contact ~192 m, excess lift back above zero ~25 s,
+        aerodynamic lift ~175 N and lateral drag below 600 N at 10 s, ~300 m
+        and about launch height at 60 s), with the ground's restitution 0.05.
+        The launch is marginal: 1e-4 s/m more or less volume loss moves the
+        first contact by ~20 m or removes it, so the values are given to five
+        digits. README, "Case D", lists each figure's residual.
         """
         return cls(
-            volume_loss_per_slip=0.034,
-            lateral_drag_per_slip=0.025,
-            vertical_drag_per_slip=0.01,
-            lift_per_slip=0.0,
-            heat_loss_per_slip=0.05,
+            volume_loss_per_slip=0.034102,
+            lateral_drag_per_slip=0.025055,
+            vertical_drag_per_slip=0.01001,
+            lift_per_slip=0.001442,
+            heat_loss_per_slip=0.037147,
         )
 
     def __post_init__(self):

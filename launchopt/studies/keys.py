@@ -12,16 +12,19 @@ from __future__ import annotations
 
 import copy
 import difflib
+import numbers
 import re
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any, Mapping
 
-from ..errors import ScenarioError
+import numpy as np
+
+from ..errors import ScenarioError, brief
 from ..scenario import SCHEMA
 from ..units import to_si
 
-__all__ = ["KeyKind", "StudyKey", "resolve_key", "value_to_si", "spread_to_si", "display_scale", "unit_text_of", "apply_inputs", "base_in_si", "all_dotted_keys"]
+__all__ = ["KeyKind", "StudyKey", "resolve_key", "value_to_si", "spread_to_si", "display_scale", "unit_text_of", "apply_inputs", "base_in_si", "all_dotted_keys", "check_overrides"]
 
 
 class KeyKind(str, Enum):
@@ -229,3 +232,25 @@ def base_in_si(base: Mapping[str, Any]) -> dict[str, Any]:
             except ValueError:
                 pass  # left as written: the scenario reader reports it with its key path
     return data
+
+
+def check_overrides(overrides: Any, function: str) -> None:
+    """Raise TypeError unless ``overrides`` maps dotted keys to real numbers (one, or a sequence of them).
+
+    A bool is not a number (True would run at 1 m/s), nor is a text ("5"
+    would convert), None or a complex number.
+    """
+    if not isinstance(overrides, Mapping):
+        raise TypeError(f"{function}: expected a mapping of dotted keys to values as 'overrides', such as "
+                        f"{{'wind.speed': [2.0, 4.0]}}, got {type(overrides).__name__} {brief(overrides)}")
+    for key, values in overrides.items():
+        array = values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object)
+        if array.dtype.kind in "iuf":
+            continue
+        flat = array.ravel()
+        if array.dtype != object:  # bool, text, complex, datetime arrays
+            bad = list(flat[:1])
+        else:
+            bad = [v for v in flat if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real)][:1]
+        if bad:
+            raise TypeError(f"{function}: expected numbers (SI) for {brief(key)}, got {type(bad[0]).__name__} {brief(bad[0])}")

@@ -43,18 +43,58 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import ScenarioError
+from ..errors import ScenarioError, brief
 from ..scenario import read_yaml, scenario_from_dict
 from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, spread_to_si, unit_text_of, value_to_si
 from .tasks import EVENTS, TaskSpec, parse_options, task_spec
 
-__all__ = ["StudyKind", "Study", "load_study", "study_from_dict", "MAX_POINTS"]
+__all__ = ["StudyKind", "Study", "load_study", "study_from_dict", "MAX_POINTS", "SUMMARY_FIELDS"]
 
 MAX_POINTS = 1_000_000
 _STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs")
 _MONTE_CARLO_KEYS = ("samples", "seed", "distributions", "event", "confidence")
 _DISTRIBUTIONS = {"normal": ("mean", "standard deviation"), "uniform": ("low", "high"), "triangular": ("low", "mode", "high")}
 _DEFAULT_OUTPUTS = ("max_height_m",)
+#: Without ``outputs``, the figures show the task's answer.
+_TASK_OUTPUTS = {"simulate": ("max_height_m",), "min_launch_temperature": ("min_launch_temperature_K",), "min_fuel": ("fuel_kg",)}
+
+#: The summary fields of each task's results.csv rows (:func:`launchopt.studies.results.flatten`
+#: of ``Trajectory.summary()`` or ``OptimizationResult.summary()``): the numbers a study's
+#: ``outputs`` may name, and the other fields (text, true/false, lists), which figures cannot
+#: plot. tests/test_physical_bounds.py checks them against the tasks' summaries.
+_SIMULATE_NUMBERS = (
+    "ambient_density_kg_m3", "density_altitude_m", "distance_at_max_height_m", "envelope_temperature_K",
+    "excess_lift_zero_time_s", "final_distance_m", "final_envelope_temperature_K", "final_fuel_kg", "final_height_m",
+    "final_slip_speed_m_s", "final_time_s", "final_vertical_speed_m_s", "fuel_kg", "ground_contact_distance_m",
+    "ground_contact_time_s", "ground_contact_vertical_speed_m_s", "ground_contacts_count", "half_time_distance_m",
+    "half_time_s", "inert_weight_N", "initial_aero_lift_N", "initial_climb_angle_deg", "max_climb_angle_deg",
+    "max_envelope_temperature_K", "max_ground_penetration_m", "max_height_m", "min_safe_envelope_temperature_K",
+    "never_exceed_temperature_K", "pressure_altitude_m", "simulated_half_time_s", "static_lift_N", "step_s",
+    "time_of_max_height_s", "wind_speed_m_s",
+)
+_SIMULATE_OTHERS = (
+    "scenario", "method", "status", "message", "lifted_off", "launch_condition_met", "never_exceed_exceeded",
+    "ground_contacts", "obstacle_struck", "obstacles_struck", "obstacles_not_reached",
+)
+_OPTIMIZE_NUMBERS = (
+    "burn_plan_count", "burn_plan_fuel_kg", "burn_plan_verification_fuel_kg", "burn_plan_verification_max_violation_m",
+    "burn_plan_verification_min_burn_s", "burn_plan_verification_temperature_violation_K", "burner_schedule_edges_s_count",
+    "burner_schedule_fractions_count", "clearance_margin_m", "diagnosis_envelope_temperature_K", "diagnosis_max_violation_m",
+    "fuel_kg", "intervals", "iterations", "max_envelope_temperature_K", "min_launch_temperature_K", "obstacles_count",
+    "reaction_delay_s", "release_temperature_K", "solve_time_s", "verification_max_violation_m",
+    "verification_temperature_violation_K", "verification_tolerance_m",
+)
+_OPTIMIZE_OTHERS = (
+    "task", "success", "status", "solver_status", "message", "burn_plan", "burn_plan_verification_clears",
+    "burn_plan_verification_message", "burner_schedule_edges_s", "burner_schedule_fractions", "verification_clears",
+    "diagnosis_clears", "obstacles",
+)
+#: Task -> (summary fields that are numbers, the other summary fields).
+SUMMARY_FIELDS = {
+    "simulate": (_SIMULATE_NUMBERS, _SIMULATE_OTHERS),
+    "min_launch_temperature": (_OPTIMIZE_NUMBERS, _OPTIMIZE_OTHERS),
+    "min_fuel": (_OPTIMIZE_NUMBERS, _OPTIMIZE_OTHERS),
+}
 
 
 class StudyKind(str, Enum):
@@ -192,14 +232,17 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
     spec = task_spec(block.get("task", "simulate"), source)
     _check_task_needs(spec.name, scenario, source)
     options = parse_options(spec, block.get("options"), source)
-    outputs = _outputs(block.get("outputs", list(_DEFAULT_OUTPUTS)), source)
+    outputs = _outputs(block.get("outputs", list(_TASK_OUTPUTS.get(spec.name, _DEFAULT_OUTPUTS))), source)
     common = dict(name=scenario.name, task=spec, options=options, base=base, outputs=outputs, source=source)
     if ("grid" in block) == ("monte_carlo" in block):
         raise ScenarioError("expected exactly one of 'grid' or 'monte_carlo'", source, "study")
     if "grid" in block:
         keys, points, shape, units = _grid(block["grid"], source)
-        return Study(kind=StudyKind.GRID, keys=keys, points=points, shape=shape, display_units=units, **common)
-    return _monte_carlo(block["monte_carlo"], spec, source, common)
+        study = Study(kind=StudyKind.GRID, keys=keys, points=points, shape=shape, display_units=units, **common)
+    else:
+        study = _monte_carlo(block["monte_carlo"], spec, source, common)
+    _check_outputs(study, source)
+    return study
 
 
 def _check_task_needs(task: str, scenario, source: str | None) -> None:
@@ -219,6 +262,23 @@ def _outputs(raw: Any, source: str | None) -> tuple[str, ...]:
     if not isinstance(raw, list) or not raw or not all(isinstance(item, str) and item for item in raw):
         raise ScenarioError(f"expected a list of summary fields such as [max_height_m], got {raw!r}", source, "study.outputs")
     return tuple(raw)
+
+
+def _check_outputs(study: Study, source: str | None) -> None:
+    """Every output a number of the task's summary (or a varied key), with a "did you mean" otherwise."""
+    if study.task.name not in SUMMARY_FIELDS:  # a task registered elsewhere: its fields are its own
+        return
+    numbers, others = SUMMARY_FIELDS[study.task.name]
+    numeric = sorted({*numbers, *(k.path for k in study.keys if k.kind is KeyKind.NUMBER)})
+    for index, name in enumerate(study.outputs):
+        if name in numeric:
+            continue
+        where = f"study.outputs[{index}]"
+        if name in others or name in {k.path for k in study.keys}:
+            raise ScenarioError(f"{name!r} is not a number (figures plot numbers); numeric outputs: {', '.join(numeric)}", source, where)
+        close = difflib.get_close_matches(name, numeric, n=1, cutoff=0.6)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise ScenarioError(f"unknown output {brief(name)} of task {study.task.name!r}; {hint}numeric outputs: {', '.join(numeric)}", source, where)
 
 
 def _grid_values(key: StudyKey, raw: Any, source: str | None, where: str) -> tuple[list, str | None]:

@@ -1,0 +1,28 @@
+# breaks: a ceiling below the release height
+# expect-key: simulation.max_height
+# expect: expected a ceiling at or above the release height 10 m
+name: Daidzic AX-9, 11 kn, undistorted envelope
+balloon:
+  envelope_volume: 3000 m^3
+  inert_mass: 800 kg
+  envelope_diameter: 18 m
+  lift_coefficient: 0.25
+  drag_coefficient_lateral: 0.7
+  drag_coefficient_vertical: 0.5
+  virtual_mass_coefficient: 0.25
+site:
+  pressure: 950 hPa
+  temperature: 20 degC
+wind:
+  profile: uniform
+  speed: 11 kn
+launch:
+  envelope_temperature: 108 degC
+  height: 10 m
+  vertical_speed: 0 m/s
+  ground_speed: 0 m/s
+simulation:
+  duration: 60 s
+  method: cvodes
+  step: 0.1 s
+  max_height: 5 m

@@ -1,0 +1,27 @@
+# breaks: 10^-9 m^3 and 10^-9 kg with a matching 1.24-mm diameter: its fabric would outweigh 2 kg/m^3
+# expect-key: balloon.envelope_volume
+# expect: expected an envelope of at least 1.77e-06 m^3
+name: Daidzic AX-9, 11 kn, undistorted envelope
+balloon:
+  envelope_volume: 1e-9 m^3
+  inert_mass: 1e-9 kg
+  envelope_diameter: 1.24 mm
+  lift_coefficient: 0.25
+  drag_coefficient_lateral: 0.7
+  drag_coefficient_vertical: 0.5
+  virtual_mass_coefficient: 0.25
+site:
+  pressure: 950 hPa
+  temperature: 20 degC
+wind:
+  profile: uniform
+  speed: 11 kn
+launch:
+  envelope_temperature: 108 degC
+  height: 0 m
+  vertical_speed: 0 m/s
+  ground_speed: 0 m/s
+simulation:
+  duration: 60 s
+  method: cvodes
+  step: 0.1 s
