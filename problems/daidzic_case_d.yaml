@@ -5,7 +5,8 @@
 #
 # The paper's distortion and cooling laws ("semi-empirical, linear in slip speed") are not
 # printed; the `distortion:` block below uses launchopt's documented defaults
-# (launchopt.params.Distortion.case_d_defaults), written out so they can be changed.
+# (launchopt.params.Distortion.case_d_defaults, fitted by scripts/calibrate_case_d.py to the
+# paper's printed figures), written out so they can be changed.
 #
 # Run:  launchopt simulate problems/daidzic_case_d.yaml --out out/case_d
 name: Daidzic AX-9, 12 kn, distorted envelope with enhanced cooling
@@ -30,12 +31,12 @@ launch:
 thermal:
   model: open_envelope
   heat_loss_coefficient: 0 W/(m^2*K)     # the paper: no net heat change without slip flow
-distortion:
-  volume_loss_per_slip: 0.034 s/m        # V = V0 (1 - 0.034 |u|): -21 % at 6.2 m/s
-  lateral_drag_per_slip: 0.025 s/m       # C_Dx = 0.7 + 0.025 |u|
-  vertical_drag_per_slip: 0.01 s/m       # C_Dz = 0.5 + 0.01 |u|
-  lift_per_slip: 0 s/m                   # C_L unchanged
-  heat_loss_per_slip: 0.05 W/(m^2*K)/(m/s)   # forced-convection loss U = 0.05 |u|
+distortion:                              # least-squares fit to the paper's figures (scripts/calibrate_case_d.py)
+  volume_loss_per_slip: 0.034102 s/m     # V = V0 (1 - 0.034102 |u|): -21 % at 6.2 m/s
+  lateral_drag_per_slip: 0.025055 s/m    # C_Dx = 0.7 + 0.025055 |u|
+  vertical_drag_per_slip: 0.01001 s/m    # C_Dz = 0.5 + 0.01001 |u|
+  lift_per_slip: 0.001442 s/m            # C_L = 0.25 + 0.001442 |u|
+  heat_loss_per_slip: 0.037147 W/(m^2*K)/(m/s)   # forced-convection loss U = 0.037147 |u|
 ground:
   after_contact: continue                # the paper's balloon rebounds
 simulation:

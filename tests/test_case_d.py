@@ -1,12 +1,14 @@
 """Case D of the paper (Figs. 5-7): distorted envelope with enhanced cooling.
 
 The paper does not print its distortion law; launchopt's defaults
-(Distortion.case_d_defaults, written out in problems/daidzic_case_d.yaml) were
-chosen by simulating case D and comparing with the printed shape. These tests
-hold the rows of REFERENCE.md that the defaults reach, each with its number, so
-a change to the model or the defaults that loses the shape fails here. The row
-it does not reach (first contact at 192 m: we get about 150 m) is asserted only
-as "a contact, then a rebound" -- see README, "Case D".
+(Distortion.case_d_defaults, written out in problems/daidzic_case_d.yaml) are a
+least-squares fit of the law's five coefficients to all of the paper's printed
+case-D figures at once (scripts/calibrate_case_d.py), with the ground's
+restitution 0.05. These tests hold each of REFERENCE.md's rows to the precision
+the paper prints it with (the scales of the fit), so a change to the model or the
+defaults that loses the shape fails here. The fit leaves the 60-s distance at
+284 m against the paper's "about 300 m" (5 %): asserted within 10 % -- see
+README, "Case D".
 """
 
 from __future__ import annotations
@@ -55,8 +57,8 @@ def test_ground_contact_then_rebound(run):
     # ... touches the ground and rebounds: after the contact it climbs again.
     after = run.t > contact["time_s"] + 5.0
     assert np.all(np.diff(run.z[after]) > 0.0)
-    # Paper: first contact "after 192 m". Not reached by these defaults: ~150 m (README).
-    assert 100.0 < contact["distance_m"] < 250.0
+    # Paper: "after about 192 m"; the fit's scale for it is 10 m (read off Fig. 5). Fitted: 189.0 m.
+    assert contact["distance_m"] == pytest.approx(192.0, abs=10.0)
 
 
 def test_excess_lift_back_above_zero_about_25_s(run):

@@ -9,7 +9,11 @@ import launchopt
 from launchopt.integrate import TABLEAUS, contact_substeps
 from launchopt.params import Ground, Method
 
-CASE_D = launchopt.load_scenario(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "daidzic_case_d.yaml")
+# Case D with a firmer touchdown (-0.21 m/s at 150 m) than the fitted defaults' grazing one (-0.05 m/s), whose
+# contact distance moves by w * dz / |vz| = 0.12 m per millimetre of height error: the distortion of the first round.
+_BASE = launchopt.load_scenario(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "daidzic_case_d.yaml")
+CASE_D = __import__("dataclasses").replace(_BASE, distortion=__import__("launchopt.params", fromlist=["Distortion"]).Distortion(
+    volume_loss_per_slip=0.034, lateral_drag_per_slip=0.025, vertical_drag_per_slip=0.01, lift_per_slip=0.0, heat_loss_per_slip=0.05))
 
 
 @pytest.fixture(scope="module")
