@@ -187,6 +187,7 @@ def _die_with_parent(parent_pid: int) -> None:
             pass
     if os.getppid() != parent_pid:  # the parent died before the signal was asked for
         os._exit(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the study stops its workers itself
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="launchopt-parent-watch", daemon=True).start()
 
 
