@@ -349,3 +349,13 @@ def test_a_point_of_a_study_is_bounded_like_a_file(study_base):
     data["balloon"]["envelope_diameter"] = 0.005
     with pytest.raises(ScenarioError, match="envelope_diameter"):
         scenario_from_dict(data, source="point")
+
+
+def test_simulate_many_points_that_change_the_wind_are_bounded(case_u):
+    # Scenario's own checks run on every point that changes the wind: a gradient of 1 1/s under a
+    # 100-m ceiling is 106 m/s up there, an invalid point beside a valid one.
+    base = dataclasses.replace(_with(case_u, simulation={"max_height": 100.0, "duration": 5.0}),
+                               wind=Wind(speed=case_u.wind.speed, profile=WindProfile.LINEAR, gradient=0.01))
+    columns = launchopt.simulate_many(base, {"wind.gradient": [0.02, 1.0]}, jit=False)
+    assert list(columns["success"]) == [True, False]
+    assert columns["status"][1] == "invalid_scenario" and columns["message"][1].startswith("wind: expected a wind of at most 60 m/s")
