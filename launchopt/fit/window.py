@@ -9,15 +9,19 @@ span and with the number of samples. Two bounds keep it small whatever the log:
   release are fitted, ten times the launches of the paper; later fixes are
   dropped with a note naming the file and the first dropped line. A log whose
   second fix is already beyond it (one huge gap) is refused, naming the line.
-- **Decimation.** Fixes closer than the node spacing are thinned to the one
-  nearest each point of a grid at that spacing, with a note. The node spacing is
+- **Decimation.** A log denser than the node spacing (its median step below
+  3/4 of it) is thinned to the fix nearest each point of a grid at that
+  spacing, with a note; a log about as dense (1 Hz with jitter, gaps) is kept
+  whole. The node spacing is
   the fit's time scale: the NLP resolves the trajectory on that grid, which is
   fine for the balloon's responses (the drag time constants of slip and climb,
   a few seconds and longer; envelope cooling, minutes). Closer fixes would add
-  little, as their GPS errors drift together, while each enlarges the NLP.
+  little, as their (GPS) errors are correlated in time, while each enlarges the NLP.
 
-With both, a fit has at most ``max_span / node_spacing + 1`` samples per channel
-(601 by default) and at most twice as many shooting intervals, whatever the log.
+With both, a fit has ``max_span / node_spacing + 1`` samples (601 by default) from
+a regular log, and at most ``2 max_span / (0.75 node_spacing) + 1`` (1,601) from any
+log (at least half the steps of a log kept whole are 0.75 s or longer), and at most
+``max_span / node_spacing`` more shooting nodes than samples.
 """
 
 from __future__ import annotations
@@ -29,9 +33,10 @@ import numpy as np
 
 from .logs import LogError
 
-__all__ = ["MAX_FIT_SPAN", "span_count", "span_note", "limit_span", "decimate", "fit_window"]
+__all__ = ["MAX_FIT_SPAN", "DENSE_STEP", "span_count", "span_note", "limit_span", "decimate", "fit_window"]
 
 MAX_FIT_SPAN = 600.0  #: Longest time after the release that is fitted by default. [s]
+DENSE_STEP = 0.75  #: A log whose median step is below this share of the node spacing is decimated. [-]
 _GAP_WORTH_NAMING = 60.0  # [s] a jump in time this long is called a gap in the notes
 
 
@@ -94,7 +99,10 @@ def limit_span(measurements, max_span: float = MAX_FIT_SPAN):
 
 
 def decimate(measurements, spacing: float):
-    """Thin samples closer than ``spacing`` to the one nearest each point of a grid at that spacing, with a note.
+    """A log denser than ``spacing`` thinned to the sample nearest each point of a grid at that spacing, with a note.
+
+    Dense: the median step is below :data:`DENSE_STEP` times ``spacing``; other
+    logs are returned as they are.
 
     Parameters
     ----------
@@ -105,6 +113,8 @@ def decimate(measurements, spacing: float):
     if not (math.isfinite(spacing) and spacing > 0.0):
         raise ValueError(f"spacing: expected a time > 0 s, got {spacing!r}")
     time = measurements.time
+    if np.median(np.diff(time)) >= DENSE_STEP * spacing:
+        return measurements
     offset = (time - time[0]) / spacing
     grid = np.floor(offset + 0.5)
     order = np.lexsort((np.abs(offset - grid), grid))  # by grid point, the nearest sample first
@@ -115,8 +125,8 @@ def decimate(measurements, spacing: float):
     rate = (time.size - 1) / (time[-1] - time[0])
     note = (f"{measurements.source or 'the log'}: decimated {time.size} fixes ({rate:.3g} per second) to {keep.size}, the one nearest each "
             f"{spacing:g} s: that is the fit's time scale, its shooting-node spacing (ShootingSettings.node_spacing), on which the NLP "
-            "resolves the trajectory (the balloon responds over seconds to minutes); closer fixes add little, as their GPS errors "
-            "drift together, but each enlarges the NLP")
+            "resolves the trajectory (the balloon responds over seconds to minutes); closer fixes add little about the trajectory "
+            "(their errors are correlated in time), but each enlarges the NLP")
     return _subset(measurements, keep, note, float(time[-1]))
 
 
