@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -29,6 +30,9 @@ residual) and DIR/fit_trajectory.png, fit_residuals.png, fit_correlation.png.
 LOG is CSV (time_s, distance_m or lat_deg+lon_deg, altitude_m, optional envelope_temperature_K and
 burner_fraction), GPX or IGC. The scenario's values of the free parameters are the starting point;
 everything else in it is held fixed. For GPS logs the distance and altitude offsets are estimated too.
+The fit covers at most 600 s after the release (later fixes are dropped) and a log denser than the
+1-s shooting grid is decimated to it; the notes say so. A log is read only if it is a regular file
+of at most 50 MB.
 """
 
 _EPILOG = """\
@@ -47,6 +51,16 @@ exit codes:
 """
 
 
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+
+
+def _number(text: str) -> float:
+    """A finite number in plain ASCII decimal notation (float() would also take '1_0', full-width digits, 'nan')."""
+    if _DECIMAL.fullmatch(text.strip()) is None or not math.isfinite(float(text)):
+        raise argparse.ArgumentTypeError(f"expected a finite number in decimal notation, got {text!r}")
+    return float(text)
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``fit`` subcommand to an ``argparse`` subparsers object; returns its parser."""
     from .fit.parameters import DEFAULT_FREE
@@ -60,18 +74,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
     parser.add_argument("--free", metavar="NAMES", default=",".join(DEFAULT_FREE), help=f"comma-separated parameters to estimate (default: {','.join(DEFAULT_FREE)})")
     parser.add_argument("--format", choices=("csv", "gpx", "igc"), help="log format (default: from the suffix)")
-    parser.add_argument("--release-time", type=float, metavar="S", help="log time of the release in seconds (default: the first fix)")
-    parser.add_argument("--end-time", type=float, metavar="S", help="log time after which fixes are ignored, e.g. a touchdown")
-    parser.add_argument("--launch-elevation", type=float, metavar="M", help="altitude of the launch point in the log's datum (m above sea level)")
+    parser.add_argument("--release-time", type=_number, metavar="S", help="log time of the release in seconds (default: the first fix)")
+    parser.add_argument("--end-time", type=_number, metavar="S", help="log time after which fixes are ignored, e.g. a touchdown")
+    parser.add_argument("--launch-elevation", type=_number, metavar="M", help="altitude of the launch point in the log's datum (m above sea level)")
     parser.add_argument("--igc-altitude", choices=("auto", "pressure", "gnss"), default="auto", help="IGC: which altitude to use (default auto: pressure if recorded)")
     parser.add_argument("--errors", choices=("auto", "white", "gauss_markov"), default="auto",
                         help="position error model: independent, or white jitter plus a drifting Gauss-Markov error (GNSS); "
                         "default auto: gauss_markov for GPS/barometric positions, white for a CSV distance/altitude log")
-    parser.add_argument("--correlation-time", type=float, default=60.0, metavar="S", help="gauss_markov: correlation time of the drift (default 60 s)")
-    parser.add_argument("--drift-share", type=float, default=0.9, metavar="F", help="gauss_markov: share of the error variance that drifts (default 0.9)")
-    parser.add_argument("--sigma-distance", type=float, metavar="M", help="prior standard deviation of the distance errors (default 2 m)")
-    parser.add_argument("--sigma-altitude", type=float, metavar="M", help="prior standard deviation of the height errors (default 3 m)")
-    parser.add_argument("--sigma-temperature", type=float, metavar="K", help="prior standard deviation of the envelope temperature (default 1 K)")
+    parser.add_argument("--correlation-time", type=_number, default=60.0, metavar="S", help="gauss_markov: correlation time of the drift (default 60 s)")
+    parser.add_argument("--drift-share", type=_number, default=0.9, metavar="F", help="gauss_markov: share of the error variance that drifts (default 0.9)")
+    parser.add_argument("--sigma-distance", type=_number, metavar="M", help="prior standard deviation of the distance errors (default 2 m)")
+    parser.add_argument("--sigma-altitude", type=_number, metavar="M", help="prior standard deviation of the height errors (default 3 m)")
+    parser.add_argument("--sigma-temperature", type=_number, metavar="K", help="prior standard deviation of the envelope temperature (default 1 K)")
     parser.add_argument("--force", action="store_true", help="replace an existing output directory as a whole")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")

@@ -137,3 +137,13 @@ def test_dev_zero_through_the_command_line(tmp_path):
                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
     assert run.returncode == 2, run.stderr
     assert run.stderr == "launchopt: error: /dev/zero: expected a regular log file, got a character device\n"
+
+
+@pytest.mark.parametrize("value", ["5_0", "５", "nan", "1e999"])
+def test_numeric_options_are_plain_decimals(tmp_path, capsys, value):
+    """argparse's float() would take '5_0' as 50 and '５' as 5: refused (argparse's exit 2)."""
+    with pytest.raises(SystemExit) as info:
+        main(["fit", str(ROOT / "problems" / "fit_windy_launch.csv"), "--scenario", str(SCENARIO), "--out", str(tmp_path / "out"),
+              "--release-time", value])
+    assert info.value.code == 2
+    assert f"argument --release-time: expected a finite number in decimal notation, got {value!r}" in capsys.readouterr().err
