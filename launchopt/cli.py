@@ -206,7 +206,8 @@ def format_optimization(s: dict) -> str:
         where = "" if distance is None else f" at {distance:.0f} m"
         lines.append(f"  {obstacle.get('name')}{where}: needs {needs}, flies {reached}")
     for burn in s.get("burn_plan") or []:
-        lines.append(f"  pilot plan: {burn['burners']} burner(s) from {burn['start_s']:g} s to {burn['end_s']:g} s")
+        burn = burn or {}
+        lines.append(f"  pilot plan: {burn.get('burners')} burner(s) from {_n(burn.get('start_s'), 'g')} s to {_n(burn.get('end_s'), 'g')} s")
     if s.get("burn_plan"):
         plan_check = s.get("burn_plan_verification") or {}
         verdict = "clears every constraint" if plan_check.get("clears") else "FAILS a constraint (see the message)"
@@ -219,52 +220,67 @@ def format_optimization(s: dict) -> str:
     return "\n".join(lines)
 
 
-def _c(kelvin: float) -> str:
-    return f"{kelvin - ZERO_CELSIUS:.2f} degC"
+def _c(kelvin: float | None) -> str:
+    return "n/a" if kelvin is None else f"{kelvin - ZERO_CELSIUS:.2f} degC"
+
+
+def _n(value, spec: str, scale: float = 1.0) -> str:
+    """``value / scale`` formatted, or "n/a" for a missing (null) number."""
+    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return "n/a"
+    return format(value / scale, spec)
 
 
 def format_summary(s: dict) -> str:
-    """A short human summary (SI with the pilot's units beside: kn, ft, degC, ft/min)."""
-    wind = s["wind_speed_m_s"]
+    """A short human summary (SI with the pilot's units beside: kn, ft, degC, ft/min); every field may be null."""
+    g = s.get
+    wind, altitude, density = g("wind_speed_m_s"), g("pressure_altitude_m"), g("density_altitude_m")
+    envelope, safe = g("envelope_temperature_K"), g("min_safe_envelope_temperature_K")
     lines = [
-        f"{s['scenario']}  [{s['method']}, step {s['step_s']:g} s]",
-        f"  site: pressure altitude {s['pressure_altitude_m']:.0f} m ({s['pressure_altitude_m'] / FOOT:.0f} ft), "
-        f"density altitude {s['density_altitude_m']:.0f} m ({s['density_altitude_m'] / FOOT:.0f} ft)",
-        f"  wind {wind:.2f} m/s ({wind / KNOT:.1f} kn); half-time {s['half_time_s']:.2f} s over {s['half_time_distance_m']:.1f} m",
-        f"  lift: static {s['static_lift_N']:.0f} N, inert weight {s['inert_weight_N']:.0f} N, "
-        f"initial aerodynamic {s['initial_aero_lift_N']:.0f} N",
-        f"  envelope {_c(s['envelope_temperature_K'])}; minimum safe (Eq. 11) {_c(s['min_safe_envelope_temperature_K'])}"
-        + ("" if s["envelope_temperature_K"] > s["min_safe_envelope_temperature_K"] else ": static lift alone cannot carry the inert weight"),
-        f"  launch condition (Eq. 5): {'met' if s['launch_condition_met'] else 'NOT met'}",
+        f"{g('scenario')}  [{g('method')}, step {_n(g('step_s'), 'g')} s]",
+        f"  site: pressure altitude {_n(altitude, '.0f')} m ({_n(altitude, '.0f', FOOT)} ft), "
+        f"density altitude {_n(density, '.0f')} m ({_n(density, '.0f', FOOT)} ft)",
+        f"  wind {_n(wind, '.2f')} m/s ({_n(wind, '.1f', KNOT)} kn); half-time {_n(g('half_time_s'), '.2f')} s over "
+        f"{_n(g('half_time_distance_m'), '.1f')} m",
+        f"  lift: static {_n(g('static_lift_N'), '.0f')} N, inert weight {_n(g('inert_weight_N'), '.0f')} N, "
+        f"initial aerodynamic {_n(g('initial_aero_lift_N'), '.0f')} N",
+        f"  envelope {_c(envelope)}; minimum safe (Eq. 11) {_c(safe)}"
+        + (": static lift alone cannot carry the inert weight" if envelope is not None and safe is not None and envelope <= safe else ""),
+        f"  launch condition (Eq. 5): {'met' if g('launch_condition_met') else 'NOT met'}",
     ]
-    if not s["lifted_off"]:
-        lines.append(f"  {s['message']}")
+    if not g("lifted_off"):
+        lines.append(f"  {g('message')}")
         return "\n".join(lines)
+    height = g("max_height_m")
     lines.append(
-        f"  max height {s['max_height_m']:.1f} m ({s['max_height_m'] / FOOT:.0f} ft) at {s['time_of_max_height_s']:.1f} s, "
-        f"{s['distance_at_max_height_m']:.0f} m ({s['distance_at_max_height_m'] / FOOT:.0f} ft) downwind; "
-        f"max climb angle {s['max_climb_angle_deg']:.1f} deg"
+        f"  max height {_n(height, '.1f')} m ({_n(height, '.0f', FOOT)} ft) at {_n(g('time_of_max_height_s'), '.1f')} s, "
+        f"{_n(g('distance_at_max_height_m'), '.0f')} m ({_n(g('distance_at_max_height_m'), '.0f', FOOT)} ft) downwind; "
+        f"max climb angle {_n(g('max_climb_angle_deg'), '.1f')} deg"
     )
-    zero = s["excess_lift_zero_time_s"]
+    zero = g("excess_lift_zero_time_s")
     lines.append(f"  total excess lift changes sign at {zero:.1f} s" if zero is not None else "  total excess lift keeps its sign")
-    contacts = s["ground_contacts"]
+    contacts = g("ground_contacts") or []
     if not contacts:
         lines.append("  ground contact: none within the horizon")
     for number, contact in enumerate(contacts, start=1):
-        vz = contact["vertical_speed_m_s"]
+        contact = contact or {}
+        vz, distance = contact.get("vertical_speed_m_s"), contact.get("distance_m")
         lines.append(
-            f"  GROUND CONTACT {number} at {contact['time_s']:.1f} s, {contact['distance_m']:.0f} m ({contact['distance_m'] / FOOT:.0f} ft) "
-            f"downwind, {vz:.2f} m/s ({vz / FOOT * 60:.0f} ft/min)"
+            f"  GROUND CONTACT {number} at {_n(contact.get('time_s'), '.1f')} s, {_n(distance, '.0f')} m ({_n(distance, '.0f', FOOT)} ft) "
+            f"downwind, {_n(vz, '.2f')} m/s ({_n(vz, '.0f', FOOT / 60.0)} ft/min)"
         )
-    if s["fuel_kg"] > 0.0 or s["max_envelope_temperature_K"] != s["envelope_temperature_K"]:
+    fuel, hottest = g("fuel_kg"), g("max_envelope_temperature_K")
+    if (fuel or 0.0) > 0.0 or (hottest is not None and hottest != envelope):
         lines.append(
-            f"  envelope max {_c(s['max_envelope_temperature_K'])} (never exceed {_c(s['never_exceed_temperature_K'])}"
-            f"{': EXCEEDED' if s['never_exceed_exceeded'] else ''}); propane burnt {s['fuel_kg']:.2f} kg"
+            f"  envelope max {_c(hottest)} (never exceed {_c(g('never_exceed_temperature_K'))}"
+            f"{': EXCEEDED' if g('never_exceed_exceeded') else ''}); propane burnt {_n(fuel, '.2f')} kg"
         )
-    f = s["final"]
+    if g("status") == "not_reached":
+        lines.append(f"  NOT REACHED: {g('message')}")
+    f = g("final") or {}
     lines.append(
-        f"  at {f['time_s']:.1f} s: {f['distance_m']:.0f} m downwind, {f['height_m']:.1f} m ({f['height_m'] / FOOT:.0f} ft) high, "
-        f"slip {f['slip_speed_m_s']:.2f} m/s ({f['slip_speed_m_s'] / KNOT:.1f} kn)"
+        f"  at {_n(f.get('time_s'), '.1f')} s: {_n(f.get('distance_m'), '.0f')} m downwind, {_n(f.get('height_m'), '.1f')} m "
+        f"({_n(f.get('height_m'), '.0f', FOOT)} ft) high, slip {_n(f.get('slip_speed_m_s'), '.2f')} m/s ({_n(f.get('slip_speed_m_s'), '.1f', KNOT)} kn)"
     )
     return "\n".join(lines)
 

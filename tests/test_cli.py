@@ -31,7 +31,9 @@ def test_simulate_writes_summary_csv_and_figures(case_u_path, tmp_path, capsys):
     assert float(rows[-1][0]) == pytest.approx(60.0)
     for name in FIGURE_NAMES:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in out.iterdir()) == sorted(["summary.json", "trajectory.csv", *FIGURE_NAMES])
+    # Besides the results, only launchopt's marker (.launchopt-output.json: what --force may replace).
+    assert sorted(p.name for p in out.iterdir() if p.name != ".launchopt-output.json") == sorted(["summary.json", "trajectory.csv", *FIGURE_NAMES])
+    assert (out / ".launchopt-output.json").exists()
 
 
 def test_method_and_step_options(case_u_path, tmp_path):
@@ -42,14 +44,20 @@ def test_method_and_step_options(case_u_path, tmp_path):
 
 
 def test_existing_output_directory_is_refused_then_replaced_with_force(case_u_path, tmp_path, capsys):
+    # A folder launchopt did not write is never replaced, even with --force (issue 18: --force deleted
+    # a user's files); a folder it wrote is replaced, with --force only.
     out = tmp_path / "busy"
     out.mkdir()
     (out / "old.txt").write_text("old")
     assert main(["simulate", str(case_u_path), "--out", str(out), "--no-plots", "--quiet"]) == 2
     assert "--force" in capsys.readouterr().err
-    assert (out / "old.txt").exists()
-    assert main(["simulate", str(case_u_path), "--out", str(out), "--no-plots", "--quiet", "--force"]) == 0
-    assert not (out / "old.txt").exists() and (out / "summary.json").exists()
+    assert main(["simulate", str(case_u_path), "--out", str(out), "--no-plots", "--quiet", "--force"]) == 2
+    assert (out / "old.txt").read_text() == "old" and not (out / "summary.json").exists()
+    ours = tmp_path / "ours"
+    assert main(["simulate", str(case_u_path), "--out", str(ours), "--no-plots", "--quiet"]) == 0
+    assert main(["simulate", str(case_u_path), "--out", str(ours), "--no-plots", "--quiet", "--method", "rk4"]) == 2
+    assert main(["simulate", str(case_u_path), "--out", str(ours), "--no-plots", "--quiet", "--method", "rk4", "--force"]) == 0
+    assert json.loads((ours / "summary.json").read_text())["method"] == "rk4"
 
 
 @pytest.mark.parametrize(

@@ -134,7 +134,8 @@ def test_monte_carlo_is_reproducible_and_follows_the_distributions(base):
         ({"confidence": 95}, "study.monte_carlo.confidence", "(0, 1)"),
         ({"distributions": {"balloon.lift_coefficient": {"unifrom": [0.2, 0.3]}}}, "study.monte_carlo.distributions.balloon.lift_coefficient", "did you mean 'uniform'"),
         ({"distributions": {"balloon.lift_coefficient": {"uniform": [0.3, 0.2]}}}, "study.monte_carlo.distributions.balloon.lift_coefficient.uniform", "low < high"),
-        ({"distributions": {"launch.envelope_temperature": {"normal": ["108 degC", "2 degC"]}}}, "study.monte_carlo.distributions.launch.envelope_temperature.normal[1]", "difference"),
+        # A spread "2 degC" is 2 K (issue 18); another temperature scale is refused.
+        ({"distributions": {"launch.envelope_temperature": {"normal": ["108 degC", "2 degRe"]}}}, "study.monte_carlo.distributions.launch.envelope_temperature.normal[1]", "not accepted"),
         ({"distributions": {"wind.profil": {"uniform": [0, 1]}}}, "study.monte_carlo.distributions.wind.profil", "did you mean 'wind.profile'"),
     ],
 )

@@ -238,6 +238,7 @@ class OptimizationResult:
             "max_envelope_temperature_K": self.max_envelope_temperature,
             "clearance_margin_m": self.clearance.margin,
             "intervals": sum(self.intervals),
+            "flight_time_s": None if self.collocation is None else _finite_or_none(float(self.collocation.t[-1])),
             "release_temperature_K": _finite_or_none(self.launch_temperature),
             "reaction_delay_s": self.reaction_delay,
             "fuel_kg": self.fuel,

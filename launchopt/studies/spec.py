@@ -80,7 +80,7 @@ _OPTIMIZE_NUMBERS = (
     "burn_plan_count", "burn_plan_fuel_kg", "burn_plan_verification_fuel_kg", "burn_plan_verification_max_violation_m",
     "burn_plan_verification_min_burn_s", "burn_plan_verification_temperature_violation_K", "burner_schedule_edges_s_count",
     "burner_schedule_fractions_count", "clearance_margin_m", "diagnosis_envelope_temperature_K", "diagnosis_max_violation_m",
-    "fuel_kg", "intervals", "iterations", "max_envelope_temperature_K", "min_launch_temperature_K", "obstacles_count",
+    "flight_time_s", "fuel_kg", "intervals", "iterations", "max_envelope_temperature_K", "min_launch_temperature_K", "obstacles_count",
     "reaction_delay_s", "release_temperature_K", "solve_time_s", "verification_max_violation_m",
     "verification_temperature_violation_K", "verification_tolerance_m",
 )
