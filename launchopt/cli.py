@@ -156,7 +156,9 @@ def _simulate(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(format_summary(summary))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
-    return EXIT_OK
+    from .status import exit_code
+
+    return exit_code(summary["status"])
 
 
 def _optimize(args: argparse.Namespace) -> int:

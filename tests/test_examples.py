@@ -73,3 +73,19 @@ def test_example_exits_as_readme_says(command, code, tmp_path, monkeypatch, caps
     captured = capsys.readouterr()
     assert "Traceback" not in captured.err and "internal error" not in captured.err
     _check_outputs(out, command)
+    if "study_launch_envelope" in command:
+        _check_envelope(out)
+
+
+def _check_envelope(out: Path) -> None:
+    # Issue 13's must-show: the 0-kn points are not_reached with the ground-only answer and a message;
+    # 2-6 kn up to 850 kg are answered; nothing is an internal error.
+    with (out / "results.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    knot = 1852.0 / 3600.0
+    for row in rows:
+        wind, mass = float(row["wind.speed"]), float(row["balloon.inert_mass"])
+        if wind == 0.0 and mass <= 850.0:
+            assert row["status"] == "not_reached" and float(row["min_launch_temperature_K"]) > 0.0 and row["message"], row
+        if 1.9 * knot < wind < 6.1 * knot and mass <= 850.0:
+            assert row["status"] == "success", row

@@ -87,3 +87,49 @@ def test_the_line_is_reached_late_at_low_wind():
     scenario = _scenario(2.0 * KNOT)
     result = launchopt.optimize(dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, horizon="auto")))
     assert result.collocation.t[-1] > 100.0
+
+
+# -- what is not reached ------------------------------------------------------------------
+def _eq11(scenario) -> float:
+    """Eq. (11) by hand: p V / (R T_g) = p V / (R T_a) - m_B  ->  T_g = 1 / (1 / T_a - m_B R / (p V))."""
+    b, site = scenario.balloon, scenario.site
+    return 1.0 / (1.0 / site.temperature - b.inert_mass * site.gas_constant / (site.pressure * b.envelope_volume))
+
+
+def test_calm_is_not_reached_with_eq11_as_the_ground_only_answer(tmp_path, capsys):
+    from launchopt.cli import main
+
+    path = tmp_path / "calm.yaml"
+    text = (ROOT / "problems" / "powerline_min_temperature.yaml").read_text().replace("speed: 11 kn", "speed: 0 kn")
+    path.write_text(text)
+    assert main(["optimize", str(path), "--out", str(tmp_path / "out"), "--no-plots"]) == 1  # not_reached: exit 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err and "not reached within 600 s" in captured.out
+    summary = __import__("json").loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["status"] == "not_reached" and not summary["success"]
+    assert summary["obstacles"][0]["achieved_m"] is None
+    # In calm there is no aerodynamic lift: keeping off the ground needs exactly the static balance,
+    # Eq. (11) (0.02 K: the paper's precision; the NLP lands within 1e-4 K of it).
+    assert summary["min_launch_temperature_K"] == pytest.approx(_eq11(launchopt.load_scenario(path)), abs=0.02)
+
+
+def test_fixed_horizon_short_of_the_line_is_not_reached():
+    # Was: Ipopt "succeeded" at the ground-limited 380.844 K, ignoring the line, and the printer crashed.
+    scenario = _scenario(6.0 * KNOT)
+    result = launchopt.optimize(dataclasses.replace(scenario, optimize=dataclasses.replace(scenario.optimize, horizon=60.0)))
+    assert result.status.value == "not_reached" and not result.success
+    assert "lengthen optimize.horizon" in result.message
+
+
+def test_simulate_auto_duration_ends_past_the_last_obstacle_or_is_not_reached():
+    scenario = _scenario(11.0 * KNOT)
+    auto = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation, duration=600.0, auto=True, tail=5.0))
+    run = launchopt.simulate(auto)
+    crossing = float(np.interp(150.0, run.x, run.t))
+    # The flight ends at the first 0.1-s sample at or after passing + tail.
+    assert run.x[-1] > 150.0 and crossing + 5.0 <= run.t[-1] < crossing + 5.0 + 0.1 + 1e-9
+    assert run.status.value in ("completed", "ground_contact")
+    calm = dataclasses.replace(auto, wind=dataclasses.replace(auto.wind, speed=0.0),
+                               launch=dataclasses.replace(auto.launch, envelope_temperature=_eq11(auto) + 2.0))
+    run = launchopt.simulate(calm)
+    assert run.status.value == "not_reached" and run.t[-1] == pytest.approx(600.0)

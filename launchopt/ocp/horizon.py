@@ -53,12 +53,19 @@ def flight_span(scenario: Scenario, clearance: ClearanceRequirement) -> Span:
     """The scenario's span; an auto flight ends at the last of ``clearance``'s obstacles."""
     settings = scenario.simulation
     end = max((o.far_edge for o in clearance.obstacles), default=None)
-    return Span(bool(settings.auto and end is not None), float(settings.duration), float(settings.tail), end)
+    return Span(bool(settings.auto and end is not None), float(settings.duration), float(settings.tail) if settings.auto else 0.0, end)
 
 
 def cut_guess(span: Span, t: np.ndarray, states: np.ndarray, ix: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """The guess flight up to its end (fixed: as it is); None when an auto flight never passes the last obstacle."""
+    """The guess flight up to its end (fixed: as it is); None when it never passes the last obstacle.
+
+    Over a fixed horizon too, an obstacle the guess (the flight that drifts
+    furthest) has not passed by the horizon is not reached: no cooler flight
+    passes it, and a plan that left it out would ignore it.
+    """
     if not span.auto:
+        if span.end_distance is not None and not float(np.max(states[:, ix])) > span.end_distance:
+            return None
         return t, states
     end = passing_end(t, states[:, ix], span.end_distance, span.tail)
     if end is None:
@@ -86,9 +93,10 @@ def not_reached_message(span: Span, clearance: ClearanceRequirement, x_end: floa
     """Where the hottest flight is at the longest flight, and what to change."""
     last = max(clearance.obstacles, key=lambda o: o.far_edge)
     where = f"at {z_end:.1f} m" if z_end >= 0.0 else "and sinking: it does not stay aloft that long"
+    change = "raise optimize.max_horizon" if span.auto else "lengthen optimize.horizon (or use horizon: auto)"
     return (
         f"{last.name} (ending at {last.far_edge:g} m) is not reached within {span.duration:g} s: even {what} is only "
-        f"{x_end:.1f} m downwind by then, {where}; raise optimize.max_horizon, or check the wind"
+        f"{x_end:.1f} m downwind by then, {where}; {change}, or check the wind"
     )
 
 
