@@ -50,8 +50,12 @@ def _with_horizon(scenario: Scenario, settings: OptimizeSettings) -> Scenario:
         return dataclasses.replace(scenario, burners=burners)
     else:
         return scenario
-    simulation = dataclasses.replace(scenario.simulation, duration=duration, step=min(scenario.simulation.step, duration), auto=auto,
-                                     tail=tail)
+    try:
+        simulation = dataclasses.replace(scenario.simulation, duration=duration, step=min(scenario.simulation.step, duration), auto=auto,
+                                         tail=tail)
+    except ParameterError as exc:  # e.g. a long horizon at a fine step: too many steps
+        key = "optimize.max_horizon" if auto else "optimize.horizon"
+        raise ScenarioError(f"{exc.message} (the flight of {key} {duration:g} s at simulation.step)", scenario.source, key) from None
     return dataclasses.replace(scenario, simulation=simulation, burners=burners)
 
 
