@@ -95,3 +95,18 @@ def build_inertial_mass(scenario) -> float:
     """m_B + (1 + C_vm) m_g, the paper's inertial mass (Eq. 2), from the closed forms."""
     trajectory = launchopt.simulate(scenario, step=1.0)
     return trajectory.closed_form["inertial_mass"]
+
+
+def test_a_hard_touchdown_rebounds_at_the_stated_restitution(case_u):
+    # Issue 18's reproducer: released 2 m up at -20 m/s, the old ground (0.21) rebounded at 4.2 m/s.
+    # With 0.05 the balloon leaves the ground at 0.05 x the impact speed, plus at most what its net
+    # upward force (excess + aerodynamic lift at release, per inertial mass) adds over the contact.
+    import dataclasses
+
+    drop = dataclasses.replace(case_u, launch=dataclasses.replace(case_u.launch, height=2.0, vertical_speed=-20.0))
+    run = launchopt.simulate(drop, step=0.001)
+    contact = run.summary()["ground_contact"]
+    impact = -contact["vertical_speed_m_s"]
+    k = np.nonzero((run.t > contact["time_s"]) & (run.z > 0.0))[0][0]  # back above the ground
+    lift_accel = run.output("excess_lift")[0] / run.closed_form["inertial_mass"]
+    assert 0.05 * impact <= run.vz[k] <= 0.05 * impact + lift_accel * (run.t[k] - contact["time_s"])  # measured 1.026 m/s
