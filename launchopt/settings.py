@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import Enum
 
+from .checks import check_range
 from .errors import ParameterError
 
 __all__ = ["OptimizeTask", "OptimizeSettings", "AUTO"]
@@ -22,10 +22,7 @@ class OptimizeTask(str, Enum):
 
 
 def _number(name: str, value, low: float, high: float, unit: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(name, f"expected a finite number, got {value!r}")
-    if not low <= value <= high:
-        raise ParameterError(name, f"expected a value in [{low:g}, {high:g}] {unit}, got {value:g} {unit}")
+    check_range(name, value, low, high, unit)
 
 
 @dataclass(frozen=True)

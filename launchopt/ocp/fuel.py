@@ -29,6 +29,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..checks import check_range
 from ..errors import ParameterError
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
@@ -54,9 +55,7 @@ DEFAULT_FUEL_WEIGHT = 0.01
 
 
 def _number(name: str, value, low: float, high: float, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not low <= value <= high:
-        raise ParameterError(name, f"expected a number in [{low:g}, {high:g}] {unit}, got {value!r}")
-    return float(value)
+    return check_range(name, value, low, high, unit)
 
 
 def burner_inputs(scenario: Scenario, reaction_delay, min_final_height, min_final_climb_rate, min_burn) -> dict[str, tuple[float, float]]:
