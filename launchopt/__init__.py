@@ -8,14 +8,33 @@ Public API::
     result = launchopt.optimize(scenario)              # the scenario's optimize: task, verified
 """
 
+import importlib
+
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
-from .model import Model, ModelOptions, build_model
-from .params import Balloon, Launch, Method, Scenario, SimulationSettings, Site, Wind, WindProfile
-from .optimize import optimize
-from .scenario import load_scenario
-from .simulate import simulate
-from .studies import simulate_many
-from .trajectory import GroundContact, SimulationStatus, Trajectory
+
+#: Public names and the module each lives in, imported on first use (PEP 562): ``launchopt --help``
+#: and ``import launchopt.errors`` need not load CasADi, pint or matplotlib.
+_LAZY = {
+    "Model": ".model", "ModelOptions": ".model", "build_model": ".model",
+    "Balloon": ".params", "Launch": ".params", "Method": ".params", "Scenario": ".params", "SimulationSettings": ".params",
+    "Site": ".params", "Wind": ".params", "WindProfile": ".params",
+    "optimize": ".optimize", "load_scenario": ".scenario", "simulate": ".simulate", "simulate_many": ".studies",
+    "GroundContact": ".trajectory", "SimulationStatus": ".trajectory", "Trajectory": ".trajectory",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'launchopt' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __version__ = "0.1.0"
 

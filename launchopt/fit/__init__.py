@@ -41,7 +41,6 @@ from .logs import AltitudeKind, FlightLog, LogError, LogFormat, read_log
 from .measurements import Channel, Measurements, measurements_from_log
 from .parameters import DEFAULT_FREE, ESTIMABLE, FreeParameter, parse_free
 from .problem import FitProblem, ShootingSettings
-from .report import fit_summary, write_fit_report
 from .statistics import ErrorModel
 
 __all__ = [
@@ -72,6 +71,15 @@ __all__ = [
     "read_log",
     "write_fit_report",
 ]
+
+
+def __getattr__(name: str):
+    """The report (matplotlib) is imported on first use, so ``launchopt --help`` and ``fit`` parsing stay light."""
+    if name in ("fit_summary", "write_fit_report"):
+        from . import report
+
+        return getattr(report, name)
+    raise AttributeError(f"module 'launchopt.fit' has no attribute {name!r}")
 
 
 def fit_log(
