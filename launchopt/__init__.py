@@ -11,6 +11,10 @@ Public API::
 import importlib
 
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
+# Names that are also submodules are imported now: importing a submodule sets the package's
+# attribute of that name to the module, which a lazy function of the same name would lose to.
+from .optimize import optimize
+from .simulate import simulate
 
 #: Public names and the module each lives in, imported on first use (PEP 562): ``launchopt --help``
 #: and ``import launchopt.errors`` need not load CasADi, pint or matplotlib.
@@ -18,7 +22,7 @@ _LAZY = {
     "Model": ".model", "ModelOptions": ".model", "build_model": ".model",
     "Balloon": ".params", "Launch": ".params", "Method": ".params", "Scenario": ".params", "SimulationSettings": ".params",
     "Site": ".params", "Wind": ".params", "WindProfile": ".params",
-    "optimize": ".optimize", "load_scenario": ".scenario", "simulate": ".simulate", "simulate_many": ".studies",
+    "load_scenario": ".scenario", "simulate_many": ".studies",
     "GroundContact": ".trajectory", "SimulationStatus": ".trajectory", "Trajectory": ".trajectory",
 }
 
