@@ -23,11 +23,14 @@ integrator or solver serves a whole sweep.
 from __future__ import annotations
 
 import functools
+import operator
+import typing
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from . import registry
 from . import wind as wind_profiles
 from .atmosphere import air_density
 from .params import Balloon, Burners, Distortion, Ground, Launch, Scenario, Site, Thermal, ThermalModel, Wind, WindProfile
@@ -36,34 +39,29 @@ __all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES
 
 STATE_NAMES = ("x", "u", "z", "vz", "Tg", "fuel_mass")
 CONTROL_NAMES = ("burner_fraction",)
-BASE_PARAMETER_NAMES = (
-    "envelope_volume",
-    "inert_mass",
-    "envelope_diameter",
-    "lift_coefficient",
-    "drag_coefficient_lateral",
-    "drag_coefficient_vertical",
-    "virtual_mass_coefficient",
-    "ambient_pressure",
-    "ambient_temperature",
-    "gravity",
-    "gas_constant",
-    "heat_loss_coefficient",
-    "envelope_area",
-    "emissivity",
-    "specific_heat",
-    "burner_power",
-    "burner_efficiency",
-    "fuel_heating_value",
-    "volume_loss_per_slip",
-    "lateral_drag_per_slip",
-    "vertical_drag_per_slip",
-    "lift_per_slip",
-    "heat_loss_per_slip",
-    "ground_frequency",
-    "ground_damping_ratio",
-    "ground_friction",
-)
+#: Sections of a Scenario whose declared fields carry model symbols (the wind's depend on its profile).
+_PARAMETER_SECTIONS = ("balloon", "site", "thermal", "burners", "distortion", "ground")
+
+
+def _declared_entries() -> dict:
+    """``p`` entry -> its rule ``rule(scenario) -> value``, from the registry (:mod:`launchopt.registry`), in vector order.
+
+    A field with a model symbol gives its entry; its value is the field itself
+    (``scenario.<section>.<field>``) unless the field declares another rule.
+    """
+    classes = typing.get_type_hints(Scenario)
+    entries = {}
+    for section in _PARAMETER_SECTIONS:
+        for name, spec in registry.parameters(classes[section]):
+            if spec.symbol:
+                entries[spec.symbol] = spec.rule or operator.attrgetter(f"{section}.{name}")
+    return entries
+
+
+#: ``p`` entry -> its value from a scenario's sections (the wind profile's entries: :func:`_wind_rule`).
+_PARAMETER_RULES = _declared_entries()
+#: The entries of ``p`` every model has, in vector order; the wind profile's follow (:func:`launchopt.wind.parameter_names`).
+BASE_PARAMETER_NAMES = tuple(_PARAMETER_RULES)
 STEFAN_BOLTZMANN = 5.670374419e-8  # CODATA 2018, exact in the 2019 SI [W/(m^2 K^4)]
 OUTPUT_NAMES = (
     "wind_speed",  # w(z) [m/s]
@@ -216,37 +214,6 @@ class _Sections:
     burners: Burners
     distortion: Distortion
     ground: Ground
-
-
-#: ``p`` entry -> its value from a scenario's sections (the wind profile's entries: :func:`_wind_rule`).
-_PARAMETER_RULES = {
-    "envelope_volume": lambda s: s.balloon.envelope_volume,
-    "inert_mass": lambda s: s.balloon.inert_mass,
-    "envelope_diameter": lambda s: s.balloon.envelope_diameter,
-    "lift_coefficient": lambda s: s.balloon.lift_coefficient,
-    "drag_coefficient_lateral": lambda s: s.balloon.drag_coefficient_lateral,
-    "drag_coefficient_vertical": lambda s: s.balloon.drag_coefficient_vertical,
-    "virtual_mass_coefficient": lambda s: s.balloon.virtual_mass_coefficient,
-    "ambient_pressure": lambda s: s.site.pressure,
-    "ambient_temperature": lambda s: s.site.temperature,
-    "gravity": lambda s: s.site.gravity,
-    "gas_constant": lambda s: s.site.gas_constant,
-    "heat_loss_coefficient": lambda s: s.thermal.heat_loss_coefficient,
-    "envelope_area": lambda s: s.thermal.area(s.balloon.envelope_volume),
-    "emissivity": lambda s: s.thermal.emissivity,
-    "specific_heat": lambda s: s.thermal.specific_heat,
-    "burner_power": lambda s: s.burners.installed_power,
-    "burner_efficiency": lambda s: s.burners.efficiency,
-    "fuel_heating_value": lambda s: s.burners.fuel_heating_value,
-    "volume_loss_per_slip": lambda s: s.distortion.volume_loss_per_slip,
-    "lateral_drag_per_slip": lambda s: s.distortion.lateral_drag_per_slip,
-    "vertical_drag_per_slip": lambda s: s.distortion.vertical_drag_per_slip,
-    "lift_per_slip": lambda s: s.distortion.lift_per_slip,
-    "heat_loss_per_slip": lambda s: s.distortion.heat_loss_per_slip,
-    "ground_frequency": lambda s: s.ground.natural_frequency,
-    "ground_damping_ratio": lambda s: s.ground.damping_ratio,
-    "ground_friction": lambda s: s.ground.friction_coefficient,
-}
 
 
 @functools.lru_cache(maxsize=None)

@@ -25,10 +25,12 @@ import numpy as np
 
 from .atmosphere import air_density, density_altitude, pressure_altitude
 from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
+from .contact import damping_ratio_for_restitution
 from .errors import ParameterError, ParameterTypeError, brief, printable
 from .obstacles import ClearanceRequirement, Obstacle
+from .registry import Fit, check_fields, choice, quantity, structured, whole
 from .settings import OptimizeSettings
-from .contact import damping_ratio_for_restitution
+from .wind import Wind, WindProfile, speed_range, speed_samples
 
 _damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
 
@@ -52,20 +54,6 @@ __all__ = [
     "require_scenario",
     "require_number",
 ]
-
-
-
-
-def _check(name: str, value: float, low: float, high: float, unit: str = "", *, low_open: bool = False) -> None:
-    """Raise ParameterError unless ``value`` is a finite number in the range (ParameterTypeError: not a number)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterTypeError(name, f"expected a number, got {brief(value)}")
-    if not math.isfinite(value):
-        raise ParameterError(name, f"expected a finite number, got {value!r}")
-    below = value <= low if low_open else value < low
-    if below or value > high:
-        bracket = "(" if low_open else "["
-        raise ParameterError(name, f"expected a value in {bracket}{low:g}, {high:g}] {unit}, got {value:g} {unit}")
 
 
 #: The equatorial diameter lies between these multiples of the diameter of the sphere of the
@@ -98,22 +86,23 @@ class Balloon:
     at most :data:`MAX_INERT_MASS_PER_VOLUME` per m^3.
     """
 
-    envelope_volume: float  #: Envelope volume V_B. [m^3]
-    inert_mass: float  #: Inert mass m_B: envelope, basket, burners, fuel, crew. [kg]
-    envelope_diameter: float  #: Equatorial diameter D_e; A_ref = pi D_e^2 / 4. [m]
-    lift_coefficient: float  #: Envelope-top lift coefficient C_L. [-]
-    drag_coefficient_lateral: float  #: Lateral (horizontal) drag coefficient C_Dx. [-]
-    drag_coefficient_vertical: float  #: Vertical drag coefficient C_Dz. [-]
-    virtual_mass_coefficient: float  #: Virtual-mass coefficient C_vm. [-]
+    envelope_volume: float = quantity(unit="m^3", low=0.0, high=1.0e6, low_open=True, symbol="envelope_volume",
+                                      doc="Envelope volume V_B.")
+    inert_mass: float = quantity(unit="kg", low=0.0, high=1.0e5, low_open=True, symbol="inert_mass", fit=Fit(10.0, 1.0e5, typical=100.0),
+                                 doc="Inert mass m_B: envelope, basket, burners, fuel, crew.")
+    envelope_diameter: float = quantity(unit="m", low=0.0, high=300.0, low_open=True, symbol="envelope_diameter",
+                                        doc="Equatorial diameter D_e; A_ref = pi D_e^2 / 4.")
+    lift_coefficient: float = quantity(unit="", low=0.0, high=5.0, symbol="lift_coefficient", fit=Fit(0.0, 3.0, typical=0.25),
+                                       doc="Envelope-top lift coefficient C_L.")
+    drag_coefficient_lateral: float = quantity(unit="", low=0.0, high=5.0, symbol="drag_coefficient_lateral",
+                                               fit=Fit(0.01, 5.0, typical=0.5), doc="Lateral (horizontal) drag coefficient C_Dx.")
+    drag_coefficient_vertical: float = quantity(unit="", low=0.0, high=5.0, symbol="drag_coefficient_vertical",
+                                                fit=Fit(0.01, 5.0, typical=0.5), doc="Vertical drag coefficient C_Dz.")
+    virtual_mass_coefficient: float = quantity(unit="", low=0.0, high=2.0, symbol="virtual_mass_coefficient",
+                                               fit=Fit(0.0, 2.0, typical=0.5), doc="Virtual-mass coefficient C_vm.")
 
     def __post_init__(self):
-        _check("envelope_volume", self.envelope_volume, 0.0, 1.0e6, "m^3", low_open=True)
-        _check("inert_mass", self.inert_mass, 0.0, 1.0e5, "kg", low_open=True)
-        _check("envelope_diameter", self.envelope_diameter, 0.0, 300.0, "m", low_open=True)
-        _check("lift_coefficient", self.lift_coefficient, 0.0, 5.0, "")
-        _check("drag_coefficient_lateral", self.drag_coefficient_lateral, 0.0, 5.0, "")
-        _check("drag_coefficient_vertical", self.drag_coefficient_vertical, 0.0, 5.0, "")
-        _check("virtual_mass_coefficient", self.virtual_mass_coefficient, 0.0, 2.0, "")
+        check_fields(self)
         self._check_proportions()
 
     def _check_proportions(self) -> None:
@@ -152,16 +141,17 @@ class Balloon:
 class Site:
     """Ambient air at the launch site, held constant over the launch (as in the paper)."""
 
-    pressure: float  #: Ambient static pressure p_a. [Pa]
-    temperature: float  #: Ambient temperature T_a. [K]
-    gravity: float = STANDARD_GRAVITY  #: Acceleration of gravity g. [m/s^2]
-    gas_constant: float = GAS_CONSTANT_AIR  #: Specific gas constant of air R. [J/(kg K)]
+    # The file gives pressure or pressure_altitude (launchopt.schema.FILE_KEYS); temperature defaults to ISA's there.
+    pressure: float = quantity(unit="Pa", low=5.0e3, high=1.1e5, symbol="ambient_pressure", required=False,
+                               doc="Ambient static pressure p_a (or give pressure_altitude).")
+    temperature: float = quantity(unit="K", low=200.0, high=340.0, symbol="ambient_temperature", required=False,
+                                  doc="Ambient temperature T_a; default: ISA at the pressure altitude.")
+    gravity: float = quantity(STANDARD_GRAVITY, "m/s^2", 9.7, 9.9, symbol="gravity", doc="Acceleration of gravity g.")
+    gas_constant: float = quantity(GAS_CONSTANT_AIR, "J/(kg*K)", 250.0, 320.0, symbol="gas_constant", key=False,
+                                   doc="Specific gas constant of air R (ICAO).")
 
     def __post_init__(self):
-        _check("pressure", self.pressure, 5.0e3, 1.1e5, "Pa")
-        _check("temperature", self.temperature, 200.0, 340.0, "K")
-        _check("gravity", self.gravity, 9.7, 9.9, "m/s^2")
-        _check("gas_constant", self.gas_constant, 250.0, 320.0, "J/(kg K)")
+        check_fields(self)
 
     @property
     def density(self) -> float:
@@ -177,50 +167,6 @@ class Site:
     def density_altitude(self) -> float:
         """ISA density altitude of the site. [m]"""
         return density_altitude(self.density)
-
-
-class WindProfile(str, Enum):
-    """Shape of the wind speed over height (see :mod:`launchopt.wind`)."""
-
-    UNIFORM = "uniform"  #: w = speed
-    LINEAR = "linear"  #: w = speed + gradient z
-    POWER_LAW = "power_law"  #: w = speed (max(z, min_height) / reference_height)^exponent
-    SHELTER = "shelter"  #: sheltered_speed below shelter_height, speed above, tanh blend
-
-
-@dataclass(frozen=True)
-class Wind:
-    """Horizontal wind, taken at the height z + height_offset of the balloon.
-
-    z is the height of the basket floor above the ground (the model state);
-    ``height_offset`` moves the point where the wind is read, e.g. to the
-    envelope's equator. Only the fields of the chosen profile are used.
-    """
-
-    speed: float  #: Wind speed: uniform value, value at the ground (linear), at the reference height (power_law), above the shelter (shelter). [m/s]
-    profile: WindProfile = WindProfile.UNIFORM
-    gradient: float = 0.0  #: linear: dw/dz. [1/s]
-    reference_height: float = 10.0  #: power_law: height of ``speed``. [m]
-    exponent: float = 1.0 / 7.0  #: power_law: exponent (1/7 over open terrain). [-]
-    min_height: float = 1.0  #: power_law: below it the wind is constant (no infinite shear at the ground). [m]
-    shelter_height: float = 0.0  #: shelter: top of the sheltered layer. [m]
-    sheltered_speed: float = 0.0  #: shelter: wind below the shelter height. [m/s]
-    transition_width: float = 0.5  #: shelter: width of the tanh blend. [m]
-    height_offset: float = 0.0  #: wind read at z + height_offset. [m]
-
-    def __post_init__(self):
-        if not isinstance(self.profile, WindProfile):
-            valid = ", ".join(p.value for p in WindProfile)
-            raise ParameterError("profile", f"expected one of {valid}, got {self.profile!r}")
-        _check("speed", self.speed, 0.0, 60.0, "m/s")
-        _check("gradient", self.gradient, -1.0, 1.0, "1/s")
-        _check("reference_height", self.reference_height, 0.0, 1000.0, "m", low_open=True)
-        _check("exponent", self.exponent, 0.0, 1.0)
-        _check("min_height", self.min_height, 0.0, 100.0, "m", low_open=True)
-        _check("shelter_height", self.shelter_height, 0.0, 200.0, "m")
-        _check("sheltered_speed", self.sheltered_speed, 0.0, 60.0, "m/s")
-        _check("transition_width", self.transition_width, 0.0, 50.0, "m", low_open=True)
-        _check("height_offset", self.height_offset, 0.0, 100.0, "m")
 
 
 class ThermalModel(str, Enum):
@@ -239,22 +185,19 @@ NATURAL_SHAPE_AREA_COEFFICIENT = 1400.0 / 3000.0 ** (2.0 / 3.0)
 class Thermal:
     """Envelope heat balance (open envelope at ambient pressure, constant volume)."""
 
-    model: ThermalModel = ThermalModel.FROZEN
-    heat_loss_coefficient: float = 0.0  #: Overall heat-transfer coefficient U. [W/(m^2 K)]
-    envelope_area: float | None = None  #: Wetted area S; None: natural shape from the volume. [m^2]
-    emissivity: float = 0.0  #: Effective emissivity of the radiation loss (0: off). [-]
-    specific_heat: float = 1005.0  #: c_p of the hot air. [J/(kg K)]
-    never_exceed_temperature: float = 393.15  #: Envelope limit (fabric), default 120 degC. [K]
+    model: ThermalModel = choice(ThermalModel, ThermalModel.FROZEN, doc="Envelope temperature model.")
+    heat_loss_coefficient: float = quantity(0.0, "W/(m^2*K)", 0.0, 500.0, symbol="heat_loss_coefficient", fit=Fit(0.0, 100.0, typical=5.0),
+                                            doc="Overall heat-transfer coefficient U.")
+    envelope_area: float | None = quantity(None, "m^2", 0.0, 1.0e6, low_open=True, optional=True, symbol="envelope_area",
+                                           rule=lambda s: s.thermal.area(s.balloon.envelope_volume),
+                                           doc="Wetted area S; default: natural shape from the volume, 6.73 V^(2/3).")
+    emissivity: float = quantity(0.0, "", 0.0, 1.0, symbol="emissivity", fit=Fit(0.0, 1.0, typical=0.5),
+                                 doc="Effective emissivity of the radiation loss (0: off).")
+    specific_heat: float = quantity(1005.0, "J/(kg*K)", 500.0, 2000.0, symbol="specific_heat", doc="c_p of the hot air.")
+    never_exceed_temperature: float = quantity(393.15, "K", 300.0, 600.0, doc="Envelope limit (fabric), default 120 degC.")
 
     def __post_init__(self):
-        if not isinstance(self.model, ThermalModel):
-            raise ParameterError("model", f"expected one of {', '.join(m.value for m in ThermalModel)}, got {self.model!r}")
-        _check("heat_loss_coefficient", self.heat_loss_coefficient, 0.0, 500.0, "W/(m^2 K)")
-        if self.envelope_area is not None:
-            _check("envelope_area", self.envelope_area, 0.0, 1.0e6, "m^2", low_open=True)
-        _check("emissivity", self.emissivity, 0.0, 1.0)
-        _check("specific_heat", self.specific_heat, 500.0, 2000.0, "J/(kg K)")
-        _check("never_exceed_temperature", self.never_exceed_temperature, 300.0, 600.0, "K")
+        check_fields(self)
 
     def area(self, envelope_volume: float) -> float:
         """Wetted area S: given, or the natural-shape estimate from the volume. [m^2]"""
@@ -267,17 +210,14 @@ class Thermal:
 class Burn:
     """One burn of a simulation schedule: ``burners`` burners at full power over [start, end)."""
 
-    start: float  #: [s]
-    end: float  #: [s]
-    burners: int = 1
+    start: float = quantity(unit="s", low=0.0, high=3600.0, doc="Start of the burn after release.")
+    end: float = quantity(unit="s", low=0.0, high=3600.0, doc="End of the burn, after its start.")
+    burners: int = whole(1, 1, what="burners", doc="Burners burning at full power.")
 
     def __post_init__(self):
-        _check("start", self.start, 0.0, 3600.0, "s")
-        _check("end", self.end, 0.0, 3600.0, "s")
+        check_fields(self)
         if self.end <= self.start:
             raise ParameterError("end", f"expected a burn end after its start {self.start:g} s, got {self.end:g} s")
-        if isinstance(self.burners, bool) or not isinstance(self.burners, int) or self.burners < 1:
-            raise ParameterError("burners", f"expected a whole number of burners >= 1, got {self.burners!r}")
 
 
 @dataclass(frozen=True)
@@ -289,18 +229,17 @@ class Burners:
     and the air receives q count power efficiency.
     """
 
-    count: int = 0
-    power: float = 3.0e6  #: Rated heat release of one burner. [W]
-    efficiency: float = 1.0  #: Share of the heat release that heats the envelope air. [-]
-    fuel_heating_value: float = 46.42e6  #: Propane net heating value (seed paper). [J/kg]
-    schedule: tuple[Burn, ...] = ()
+    count: int = whole(0, 0, 8, what="burners", doc="Burners installed.")
+    power: float = quantity(3.0e6, "W", 0.0, 2.0e7, low_open=True, symbol="burner_power", rule=lambda s: s.burners.installed_power,
+                            doc="Rated heat release of one burner (the model's entry: count x power).")
+    efficiency: float = quantity(1.0, "", 0.0, 1.0, low_open=True, symbol="burner_efficiency", fit=Fit(0.05, 1.0, typical=0.5),
+                                 doc="Share of the heat release that heats the envelope air.")
+    fuel_heating_value: float = quantity(46.42e6, "J/kg", 1.0e6, 1.5e8, low_open=True, symbol="fuel_heating_value",
+                                         doc="Fuel net heating value (propane, seed paper).")
+    schedule: tuple[Burn, ...] = structured((), doc="Simulation: burns in time order, no overlap, within the horizon.")
 
     def __post_init__(self):
-        if isinstance(self.count, bool) or not isinstance(self.count, int) or not 0 <= self.count <= 8:
-            raise ParameterError("count", f"expected a whole number of burners in [0, 8], got {self.count!r}")
-        _check("power", self.power, 0.0, 2.0e7, "W", low_open=True)
-        _check("efficiency", self.efficiency, 0.0, 1.0, low_open=True)
-        _check("fuel_heating_value", self.fuel_heating_value, 1.0e6, 1.5e8, "J/kg", low_open=True)
+        check_fields(self)
         if not isinstance(self.schedule, (tuple, list)):
             raise ParameterTypeError("schedule", f"expected a tuple of launchopt.params.Burn, got {type(self.schedule).__name__} {brief(self.schedule)}")
         for index, burn in enumerate(self.schedule):
@@ -340,11 +279,16 @@ class Distortion:
     U = U_0 + heat_loss_per_slip |u|. All zero: an undistorted envelope.
     """
 
-    volume_loss_per_slip: float = 0.0  #: [s/m]
-    lateral_drag_per_slip: float = 0.0  #: [s/m]
-    vertical_drag_per_slip: float = 0.0  #: [s/m]
-    lift_per_slip: float = 0.0  #: [s/m]
-    heat_loss_per_slip: float = 0.0  #: [W/(m^2 K) per m/s = J/(m^3 K)]
+    volume_loss_per_slip: float = quantity(0.0, "s/m", 0.0, 0.1, symbol="volume_loss_per_slip", fit=Fit(0.0, 0.1, typical=0.02),
+                                           doc="V = V_0 (1 - k |u|).")
+    lateral_drag_per_slip: float = quantity(0.0, "s/m", -1.0, 1.0, symbol="lateral_drag_per_slip", fit=Fit(-1.0, 1.0, typical=0.02),
+                                            doc="C_Dx = C_Dx0 + k |u|.")
+    vertical_drag_per_slip: float = quantity(0.0, "s/m", -1.0, 1.0, symbol="vertical_drag_per_slip", fit=Fit(-1.0, 1.0, typical=0.02),
+                                             doc="C_Dz = C_Dz0 + k |u|.")
+    lift_per_slip: float = quantity(0.0, "s/m", -1.0, 1.0, symbol="lift_per_slip", fit=Fit(-1.0, 1.0, typical=0.02),
+                                    doc="C_L = C_L0 + k |u|.")
+    heat_loss_per_slip: float = quantity(0.0, "J/(m^3*K)", 0.0, 100.0, symbol="heat_loss_per_slip", fit=Fit(0.0, 100.0, typical=1.0),
+                                         doc="U = U_0 + k |u| (W/(m^2 K) per m/s).")
 
     @classmethod
     def case_d_defaults(cls) -> "Distortion":
@@ -368,11 +312,7 @@ class Distortion:
         )
 
     def __post_init__(self):
-        _check("volume_loss_per_slip", self.volume_loss_per_slip, 0.0, 0.1, "s/m")
-        _check("lateral_drag_per_slip", self.lateral_drag_per_slip, -1.0, 1.0, "s/m")
-        _check("vertical_drag_per_slip", self.vertical_drag_per_slip, -1.0, 1.0, "s/m")
-        _check("lift_per_slip", self.lift_per_slip, -1.0, 1.0, "s/m")
-        _check("heat_loss_per_slip", self.heat_loss_per_slip, 0.0, 100.0, "J/(m^3 K)")
+        check_fields(self)
 
 
 class AfterContact(str, Enum):
@@ -395,17 +335,15 @@ class Ground:
     of impact speed.
     """
 
-    after_contact: AfterContact = AfterContact.CONTINUE
-    natural_frequency: float = 2.0  #: [Hz]
-    restitution: float = 0.05  #: Rebound / impact speed of the contact law alone. [-]
-    friction_coefficient: float = 0.5  #: [-]
+    after_contact: AfterContact = choice(AfterContact, AfterContact.CONTINUE, doc="What a touchdown after lift-off does.")
+    natural_frequency: float = quantity(2.0, "Hz", 0.1, 20.0, symbol="ground_frequency", doc="Of the spring-damper under the basket.")
+    # The model's entry is the damping ratio that gives this restitution (launchopt.contact).
+    restitution: float = quantity(0.05, "", 0.001, 0.9, symbol="ground_damping_ratio", rule=lambda s: s.ground.damping_ratio,
+                                  doc="Rebound / impact speed of the contact law alone.")
+    friction_coefficient: float = quantity(0.5, "", 0.0, 2.0, symbol="ground_friction", doc="Basket friction on the ground speed in contact.")
 
     def __post_init__(self):
-        if not isinstance(self.after_contact, AfterContact):
-            raise ParameterError("after_contact", f"expected one of continue, stop, got {self.after_contact!r}")
-        _check("natural_frequency", self.natural_frequency, 0.1, 20.0, "Hz")
-        _check("restitution", self.restitution, 0.001, 0.9)
-        _check("friction_coefficient", self.friction_coefficient, 0.0, 2.0)
+        check_fields(self)
 
     @property
     def damping_ratio(self) -> float:
@@ -417,18 +355,16 @@ class Ground:
 class Launch:
     """State of the balloon at release (t = 0)."""
 
-    envelope_temperature: float  #: Mean hot-air temperature T_g at release. [K]
-    height: float = 0.0  #: Height of the release above the ground z_0. [m]
-    vertical_speed: float = 0.0  #: Vertical speed at release v_z0. [m/s]
-    ground_speed: float = 0.0  #: Horizontal ground speed at release v_x0. [m/s]
-    distance: float = 0.0  #: Downwind distance at release x_0. [m]
+    # Estimable as initial states (launchopt fit's initial_<field>): no model symbol, a state at release.
+    envelope_temperature: float = quantity(unit="K", low=200.0, high=600.0, fit=Fit(250.0, 600.0, typical=5.0, relative=False),
+                                           doc="Mean hot-air temperature T_g at release; not below ambient.")
+    height: float = quantity(0.0, "m", 0.0, 5000.0, fit=Fit(0.0, 5000.0, typical=1.0, relative=False), doc="Height of the release above the ground z_0.")
+    vertical_speed: float = quantity(0.0, "m/s", -20.0, 20.0, fit=Fit(-20.0, 20.0, typical=0.5, relative=False), doc="Vertical speed at release v_z0.")
+    ground_speed: float = quantity(0.0, "m/s", -60.0, 60.0, fit=Fit(-60.0, 60.0, typical=1.0, relative=False), doc="Horizontal ground speed at release v_x0.")
+    distance: float = quantity(0.0, "m", -1.0e5, 1.0e5, doc="Downwind distance at release x_0.")
 
     def __post_init__(self):
-        _check("envelope_temperature", self.envelope_temperature, 200.0, 600.0, "K")
-        _check("height", self.height, 0.0, 5000.0, "m")
-        _check("vertical_speed", self.vertical_speed, -20.0, 20.0, "m/s")
-        _check("ground_speed", self.ground_speed, -60.0, 60.0, "m/s")
-        _check("distance", self.distance, -1.0e5, 1.0e5, "m")
+        check_fields(self)
 
 
 class Method(str, Enum):
@@ -463,33 +399,28 @@ class SimulationSettings:
     not passed the obstacle by then ends there, ``not_reached``.
     """
 
-    duration: float = 60.0  #: Simulated time after release; with ``auto``, the longest flight. [s]
-    method: Method = Method.CVODES
-    step: float = 0.1  #: Fixed step (rk*, euler) and output sampling (all methods). [s]
-    rtol: float = 1e-9  #: Relative tolerance of cvodes. [-]
-    atol: float = 1e-9  #: Absolute tolerance of cvodes (states in SI). [-]
-    auto: bool = False  #: end the flight once the last obstacle is passed (plus ``tail``)
-    tail: float = 0.0  #: with ``auto``: time flown after passing the last obstacle. [s]
-    #: Ceiling: the highest basket height the flight is taken to reach, up to which the scenario's
-    #: physical bounds are checked; None: 2 km above the release (:attr:`Scenario.ceiling`). [m]
-    max_height: float | None = None
+    duration: float = quantity(60.0, "s", 0.0, 3600.0, low_open=True, words=("auto",),
+                               doc="Simulated time after release (auto: until the last obstacle is passed, plus tail).")
+    method: Method = choice(Method, Method.CVODES, doc="Integration method.")
+    step: float = quantity(0.1, "s", 1e-4, 10.0, doc="Fixed step (rk*, euler) and output sampling (all methods).")
+    rtol: float = quantity(1e-9, "", 1e-14, 1e-2, doc="Relative tolerance of cvodes.")
+    atol: float = quantity(1e-9, "", 1e-14, 1e-2, doc="Absolute tolerance of cvodes (states in SI).")
+    auto: bool = False  #: end the flight once the last obstacle is passed (plus ``tail``); the file's ``duration: auto``
+    tail: float = quantity(0.0, "s", 0.0, 3600.0, doc="duration auto: time flown after passing the last obstacle.")
+    max_height: float | None = quantity(
+        None, "m", 0.0, 20000.0, low_open=True, optional=True,
+        doc="Ceiling: the highest basket height the flight is taken to reach, up to which the physical bounds are checked; "
+        "default: 2 km above the release.",
+    )
 
     def __post_init__(self):
-        _check("duration", self.duration, 0.0, 3600.0, "s", low_open=True)
         if not isinstance(self.auto, bool):
             raise ParameterError("duration", f"expected a time or auto, got {self.auto!r}")
-        _check("tail", self.tail, 0.0, 3600.0, "s")
-        if not isinstance(self.method, Method):
-            raise ParameterError("method", f"expected a Method, got {self.method!r}")
-        _check("step", self.step, 1e-4, 10.0, "s")
+        check_fields(self)
         if self.step > self.duration:
             raise ParameterError("step", f"expected a step no longer than the duration {self.duration:g} s, got {self.step:g} s")
         if self.duration / self.step > 1_000_000:
             raise ParameterError("step", f"expected at most 1e6 steps, got duration/step = {self.duration / self.step:.3g}")
-        _check("rtol", self.rtol, 1e-14, 1e-2, "")
-        _check("atol", self.atol, 1e-14, 1e-2, "")
-        if self.max_height is not None:
-            _check("max_height", self.max_height, 0.0, 20000.0, "m", low_open=True)
 
     @property
     def n_steps(self) -> int:
@@ -560,8 +491,6 @@ class Scenario:
     @property
     def wind_extremes(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(height, speed) of the least and of the greatest wind from the release height to the ceiling. [m], [m/s]"""
-        from .wind import speed_range  # the profiles' expressions live in wind.py, which builds on Wind
-
         return speed_range(self.wind, self.launch.height, self.ceiling)
 
     @property
@@ -636,8 +565,6 @@ def _extremes(samples):
 
 def _check_wind(wind: Wind, launch: Launch, simulation: SimulationSettings):
     """The wind sampled from the release height (first) to the ceiling, every sample at most MAX_WIND_SPEED."""
-    from .wind import speed_samples  # the profiles' expressions live in wind.py, which builds on Wind
-
     release, ceiling = launch.height, _ceiling(launch, simulation)
     if ceiling < release:
         raise ParameterError("simulation.max_height", f"expected a ceiling at or above the release height {release:g} m, got {ceiling:g} m")

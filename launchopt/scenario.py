@@ -18,25 +18,23 @@ from .errors import ParameterError, ScenarioError, brief, printable
 from .obstacles import Obstacle
 from .params import (
     MAX_NAME_LENGTH,
-    AfterContact,
     Balloon,
     Burn,
     Burners,
     Distortion,
     Ground,
     Launch,
-    Method,
     Scenario,
     SimulationSettings,
     Site,
     Thermal,
-    ThermalModel,
     Wind,
     WindProfile,
     check_physical_bounds,
 )
-from .schema import BURN_SCHEMA, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, check_keys
-from .settings import OptimizeSettings, OptimizeTask
+from .schema import BURN_SCHEMA, FILE_KEYS, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, check_keys
+from .settings import OptimizeSettings
+from .wind import DEFAULT_PROFILE
 from .units import to_si
 from .yamlio import read_yaml
 
@@ -95,7 +93,7 @@ def _convert(spec, value: Any, source: str | None, path: str) -> Any:
     if spec.choices:
         if not isinstance(value, str) or value.lower() not in spec.choices:
             raise ScenarioError(f"expected one of {', '.join(spec.choices)}, got {brief(value)}", source, path)
-        return value.lower()
+        return spec.enum(value.lower()) if spec.enum is not None else value.lower()
     try:
         return to_si(value, spec.unit)
     except ValueError as exc:
@@ -160,31 +158,19 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
     site = _site(_section(data, "site", source), data, source)
     wind = _wind(_section(data, "wind", source), data, source)
     launch = _build(Launch, _section(data, "launch", source), "launch", data, source)
-    sim_values = _section(data, "simulation", source)
-    if "method" in sim_values:
-        sim_values["method"] = Method(sim_values["method"])
-    sim_values = _auto_duration(sim_values, source)
+    sim_values = _auto_duration(_section(data, "simulation", source), source)
     settings = _build(SimulationSettings, sim_values, "simulation", data, source, {"duration": "max_duration"} if sim_values.get("auto") else None)
-    thermal_values = _section(data, "thermal", source)
-    if "model" in thermal_values:
-        thermal_values["model"] = ThermalModel(thermal_values["model"])
-    thermal = _build(Thermal, thermal_values, "thermal", data, source)
+    thermal = _build(Thermal, _section(data, "thermal", source), "thermal", data, source)
     burners = _burners(_section(data, "burners", source), data, source)
     distortion = Distortion()
     if "distortion" in data:  # a distortion block: omitted keys take the documented case-D defaults
         given = _section(data, "distortion", source)
         distortion = _build(Distortion, {**vars(Distortion.case_d_defaults()), **given}, "distortion", data, source)
-    ground_values = _section(data, "ground", source)
-    if "after_contact" in ground_values:
-        ground_values["after_contact"] = AfterContact(ground_values["after_contact"])
-    ground = _build(Ground, ground_values, "ground", data, source)
+    ground = _build(Ground, _section(data, "ground", source), "ground", data, source)
     obstacles = _obstacles(data.get("obstacles", []), source)
     optimize = None
     if "optimize" in data:
-        optimize_values = _section(data, "optimize", source)
-        if "task" in optimize_values:
-            optimize_values["task"] = OptimizeTask(optimize_values["task"])
-        optimize = _build(OptimizeSettings, optimize_values, "optimize", data, source)
+        optimize = _build(OptimizeSettings, _section(data, "optimize", source), "optimize", data, source)
     try:
         scenario = Scenario(
             balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, thermal=thermal,
@@ -223,8 +209,7 @@ def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:
 
 
 def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
-    profile = WindProfile(values.get("profile", "uniform"))
-    values["profile"] = profile
+    profile = values.setdefault("profile", WindProfile(DEFAULT_PROFILE))
     for key in values:
         users = SCHEMA["wind"][key].profiles
         if users and profile.value not in users:
@@ -247,9 +232,9 @@ def _site(values: dict[str, float], raw: Mapping, source: str | None) -> Site:
         raise ScenarioError(f"expected exactly one of 'pressure' and 'pressure_altitude', got {got}", source, "site")
     rename = {}
     if has_altitude:
-        altitude = values.pop("pressure_altitude")
-        if not -600.0 <= altitude <= 20000.0:
-            raise ScenarioError(f"expected a pressure altitude in [-600, 20000] m (ISA range), got {altitude:g} m", source, "site.pressure_altitude")
+        altitude, spec = values.pop("pressure_altitude"), FILE_KEYS["site"]["pressure_altitude"].spec
+        if not spec.contains(altitude):
+            raise ScenarioError(f"expected a pressure altitude in {spec.interval} (ISA range), got {altitude:g} m", source, "site.pressure_altitude")
         values["pressure"] = isa_pressure(altitude)
         rename["pressure"] = "pressure_altitude"
         values.setdefault("temperature", isa_temperature(altitude))

@@ -1,20 +1,33 @@
 """The keys a scenario file may hold: their SI units, which are required, valid choices.
 
 :data:`SCHEMA` maps each section to its keys; the optimisation and study
-layers use it to validate dotted keys such as ``wind.speed``.
+layers use it to validate dotted keys such as ``wind.speed``. The sections of
+parameters are derived from the registry (:mod:`launchopt.registry`): every
+declared field of a :class:`~launchopt.params.Scenario` section that is a file
+key, with its unit, whether it is required, its choices, the words it accepts,
+and for the wind the profiles that use it (:mod:`launchopt.wind`). Keys that are
+not fields (``site.pressure_altitude``, ``simulation.max_duration``) are
+:data:`FILE_KEYS`; the ``optimize:`` block's keys are declared here.
+:func:`launchopt.json_schema.json_schema` turns all of it into a JSON Schema.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
+import typing
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any, Mapping
 
+from . import registry
 from .errors import ScenarioError
-from .params import AfterContact, Method, ThermalModel, WindProfile
+from .params import Burn, Scenario, SimulationSettings
+from .registry import Parameter
 from .settings import OptimizeTask
+from .wind import PROFILES
 
-__all__ = ["Key", "SCHEMA", "OBSTACLE_SCHEMA", "BURN_SCHEMA", "check_keys"]
+__all__ = ["Key", "SCHEMA", "OBSTACLE_SCHEMA", "BURN_SCHEMA", "FILE_KEYS", "REQUIRED_SECTIONS", "check_keys", "section_classes"]
 
 
 @dataclass(frozen=True)
@@ -29,94 +42,67 @@ class Key:
     boolean: bool = False
     profiles: tuple[str, ...] = ()  #: wind keys: the profiles that use the key
     words: tuple[str, ...] = ()  #: words a quantity key also accepts in place of a number (e.g. "auto")
+    enum: type[Enum] | None = None  #: a choice: the Enum its value becomes
+    spec: Parameter | None = None  #: the registry's declaration (range, description), when there is one
 
 
 def _q(unit: str, required: bool = False, profiles: tuple[str, ...] = ()) -> Key:
     return Key(unit=unit, required=required, profiles=profiles)
 
 
-BURN_SCHEMA = {"start": _q("s", True), "end": _q("s", True), "burners": Key(integer=True)}
+def key_of(spec: Parameter, required: bool = False, profiles: tuple[str, ...] = ()) -> Key:
+    """The file key of a declared field."""
+    if spec.choices is not None:
+        return Key(required=required, choices=tuple(c.value for c in spec.choices), enum=spec.choices, spec=spec)
+    return Key(unit=spec.unit, required=required, integer=spec.whole, profiles=profiles, words=spec.words, spec=spec)
 
 
-SCHEMA: dict[str, Any] = {
-    "name": Key(text=True),
-    "balloon": {
-        "envelope_volume": _q("m^3", True),
-        "inert_mass": _q("kg", True),
-        "envelope_diameter": _q("m", True),
-        "lift_coefficient": _q("", True),
-        "drag_coefficient_lateral": _q("", True),
-        "drag_coefficient_vertical": _q("", True),
-        "virtual_mass_coefficient": _q("", True),
-    },
-    "site": {
-        "pressure": _q("Pa"),
-        "pressure_altitude": _q("m"),
-        "temperature": _q("K"),
-        "gravity": _q("m/s^2"),
-    },
-    "wind": {
-        "profile": Key(choices=tuple(p.value for p in WindProfile)),
-        "speed": _q("m/s", True),
-        "height_offset": _q("m"),
-        "gradient": _q("1/s", profiles=("linear",)),
-        "reference_height": _q("m", profiles=("power_law",)),
-        "exponent": _q("", profiles=("power_law",)),
-        "min_height": _q("m", profiles=("power_law",)),
-        "shelter_height": _q("m", profiles=("shelter",)),
-        "sheltered_speed": _q("m/s", profiles=("shelter",)),
-        "transition_width": _q("m", profiles=("shelter",)),
-    },
-    "thermal": {
-        "model": Key(choices=tuple(m.value for m in ThermalModel)),
-        "heat_loss_coefficient": _q("W/(m^2*K)"),
-        "envelope_area": _q("m^2"),
-        "emissivity": _q(""),
-        "specific_heat": _q("J/(kg*K)"),
-        "never_exceed_temperature": _q("K"),
-    },
-    "burners": {
-        "count": Key(integer=True),
-        "power": _q("W"),
-        "efficiency": _q(""),
-        "fuel_heating_value": _q("J/kg"),
-        "schedule": Key(unit=None),
-    },
-    "distortion": {
-        "volume_loss_per_slip": _q("s/m"),
-        "lateral_drag_per_slip": _q("s/m"),
-        "vertical_drag_per_slip": _q("s/m"),
-        "lift_per_slip": _q("s/m"),
-        "heat_loss_per_slip": _q("J/(m^3*K)"),
-    },
-    "ground": {
-        "after_contact": Key(choices=tuple(a.value for a in AfterContact)),
-        "natural_frequency": _q("Hz"),
-        "restitution": _q(""),
-        "friction_coefficient": _q(""),
-    },
-    "launch": {
-        "envelope_temperature": _q("K", True),
-        "height": _q("m"),
-        "vertical_speed": _q("m/s"),
-        "ground_speed": _q("m/s"),
-        "distance": _q("m"),
-    },
-    "simulation": {
-        "duration": Key(unit="s", words=("auto",)),
-        "max_duration": _q("s"),
-        "tail": _q("s"),
-        "method": Key(choices=tuple(m.value for m in Method)),
-        "step": _q("s"),
-        "rtol": _q(""),
-        "atol": _q(""),
-        "max_height": _q("m"),
-    },
+def section_classes() -> dict[str, type]:
+    """File section -> the dataclass it builds: every Scenario field whose type declares registry fields."""
+    hints = typing.get_type_hints(Scenario)
+    return {name: cls for name, cls in hints.items() if isinstance(cls, type) and dataclasses.is_dataclass(cls) and registry.parameters(cls)}
+
+
+def _profile_users() -> dict[str, tuple[str, ...]]:
+    """Wind field -> the profiles that use it (only those of a profile's own fields)."""
+    users: dict[str, tuple[str, ...]] = {}
+    for name, cls in PROFILES.items():
+        for field, _ in registry.parameters(cls):
+            users[field] = (*users.get(field, ()), name)
+    return users
+
+
+def section_keys(cls: type, users: Mapping[str, tuple[str, ...]] | None = None) -> dict[str, Key]:
+    """The file keys of the dataclass ``cls``: its declared fields that are keys."""
+    required = set(registry.required(cls))
+    return {
+        name: key_of(spec, name in required, (users or {}).get(name, ()))
+        for name, spec in registry.parameters(cls)
+        if spec.key
+    }
+
+
+#: Keys of a file section that are not fields of its dataclass: the scenario reader turns them into fields.
+FILE_KEYS: dict[str, dict[str, Key]] = {
+    "site": {"pressure_altitude": key_of(Parameter(unit="m", low=-600.0, high=20000.0, doc="ISA pressure altitude of the site (or give pressure)."))},
+    "simulation": {"max_duration": key_of(dataclasses.replace(
+        registry.parameters(SimulationSettings)[0][1], words=(), doc="duration auto: the longest flight (default 600 s)."))},
 }
+
+
+def _schema() -> dict[str, Any]:
+    schema: dict[str, Any] = {"name": Key(text=True)}
+    for section, cls in section_classes().items():
+        schema[section] = {**section_keys(cls, _profile_users() if section == "wind" else None), **FILE_KEYS.get(section, {})}
+    return schema
+
+
+BURN_SCHEMA = section_keys(Burn)
+SCHEMA: dict[str, Any] = _schema()
 OBSTACLE_SCHEMA = {"name": Key(text=True, required=True), "distance": _q("m", True), "width": _q("m"), "height": _q("m", True)}
 SCHEMA["obstacles"] = Key(unit=None)
 SCHEMA["optimize"] = {
-    "task": Key(choices=tuple(t.value for t in OptimizeTask)),
+    "task": Key(choices=tuple(t.value for t in OptimizeTask), enum=OptimizeTask),
     "horizon": Key(unit="s", words=("auto",)),
     "tail": _q("s"),
     "max_horizon": _q("s"),
@@ -129,7 +115,8 @@ SCHEMA["optimize"] = {
     "final_height_min": _q("m"),
     "final_vertical_speed_min": _q("m/s"),
 }
-REQUIRED_SECTIONS = ("balloon", "site", "wind", "launch")
+#: Sections a scenario file must have: the Scenario fields without a default.
+REQUIRED_SECTIONS = tuple(f.name for f in dataclasses.fields(Scenario) if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
 
 
 

@@ -18,8 +18,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import typing
 from dataclasses import dataclass
+from typing import Iterator
 
+from .. import registry
 from ..errors import ParameterError
 from ..params import Scenario
 
@@ -41,39 +44,43 @@ class Estimable:
     relative: bool = True  #: Judge the standard error relative to the estimate (else to ``typical``).
 
 
-def _e(name, kind, section, field, lower, upper, typical, unit="", relative=True) -> Estimable:
-    return Estimable(name, kind, section, field, lower, upper, typical, unit, relative)
+#: Constant errors of a log (measured = model + offset): not scenario parameters, so declared here.
+_OFFSETS = (
+    Estimable("distance_offset", "offset", None, None, -1000.0, 1000.0, 2.0, "m", False),
+    Estimable("altitude_offset", "offset", None, None, -1000.0, 1000.0, 2.0, "m", False),
+)
 
 
-ESTIMABLE: dict[str, Estimable] = {e.name: e for e in (
-    _e("lift_coefficient", "model", "balloon", "lift_coefficient", 0.0, 3.0, 0.25),
-    _e("drag_coefficient_lateral", "model", "balloon", "drag_coefficient_lateral", 0.01, 5.0, 0.5),
-    _e("drag_coefficient_vertical", "model", "balloon", "drag_coefficient_vertical", 0.01, 5.0, 0.5),
-    _e("virtual_mass_coefficient", "model", "balloon", "virtual_mass_coefficient", 0.0, 2.0, 0.5),
-    _e("inert_mass", "model", "balloon", "inert_mass", 10.0, 1.0e5, 100.0, "kg"),
-    _e("heat_loss_coefficient", "model", "thermal", "heat_loss_coefficient", 0.0, 100.0, 5.0, "W/(m^2 K)"),
-    _e("emissivity", "model", "thermal", "emissivity", 0.0, 1.0, 0.5),
-    _e("burner_efficiency", "model", "burners", "efficiency", 0.05, 1.0, 0.5),
-    _e("wind_speed", "model", "wind", "speed", 0.0, 40.0, 5.0, "m/s"),
-    _e("wind_gradient", "model", "wind", "gradient", -1.0, 1.0, 0.05, "1/s"),
-    _e("wind_exponent", "model", "wind", "exponent", 0.0, 1.0, 0.14),
-    _e("wind_sheltered_speed", "model", "wind", "sheltered_speed", 0.0, 40.0, 1.0, "m/s"),
-    _e("wind_shelter_height", "model", "wind", "shelter_height", 0.0, 200.0, 5.0, "m"),
-    _e("volume_loss_per_slip", "model", "distortion", "volume_loss_per_slip", 0.0, 0.1, 0.02, "s/m"),
-    _e("lateral_drag_per_slip", "model", "distortion", "lateral_drag_per_slip", -1.0, 1.0, 0.02, "s/m"),
-    _e("vertical_drag_per_slip", "model", "distortion", "vertical_drag_per_slip", -1.0, 1.0, 0.02, "s/m"),
-    _e("lift_per_slip", "model", "distortion", "lift_per_slip", -1.0, 1.0, 0.02, "s/m"),
-    _e("heat_loss_per_slip", "model", "distortion", "heat_loss_per_slip", 0.0, 100.0, 1.0, "J/(m^3 K)"),
-    _e("initial_envelope_temperature", "initial", "launch", "envelope_temperature", 250.0, 600.0, 5.0, "K", False),
-    _e("initial_height", "initial", "launch", "height", 0.0, 5000.0, 1.0, "m", False),
-    _e("initial_vertical_speed", "initial", "launch", "vertical_speed", -20.0, 20.0, 0.5, "m/s", False),
-    _e("initial_ground_speed", "initial", "launch", "ground_speed", -60.0, 60.0, 1.0, "m/s", False),
-    _e("distance_offset", "offset", None, None, -1000.0, 1000.0, 2.0, "m", False),
-    _e("altitude_offset", "offset", None, None, -1000.0, 1000.0, 2.0, "m", False),
-)}
+def _declared() -> Iterator[Estimable]:
+    """The estimable scenario parameters, from the registry: every field declared with a ``Fit``.
+
+    A field with a model symbol is a ``model`` parameter named by it
+    (``burners.efficiency`` is ``burner_efficiency``); a field of ``launch``
+    is an ``initial`` state, ``initial_<field>``. The default bounds are the
+    Fit's (inside the field's range: :func:`launchopt.registry.fit_bounds`).
+    """
+    for section, cls in typing.get_type_hints(Scenario).items():
+        if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+            continue
+        for field, spec in registry.parameters(cls):
+            if spec.fit is None:
+                continue
+            kind, name = ("model", spec.symbol) if spec.symbol else ("initial", f"initial_{field}")
+            lower, upper = registry.fit_bounds(spec, f"{section}.{field}")
+            yield Estimable(name, kind, section, field, lower, upper, spec.fit.typical, spec.shown_unit, spec.fit.relative)
+
+
+def _estimable() -> dict[str, Estimable]:
+    """The default free parameters first (the paper's unknowns), then the scenario's in registry order, then the offsets."""
+    declared = {e.name: e for e in _declared()}
+    ordered = [declared[name] for name in DEFAULT_FREE] + [e for name, e in declared.items() if name not in DEFAULT_FREE]
+    return {e.name: e for e in (*ordered, *_OFFSETS)}
+
 
 #: Free parameters when none are named: the three aerodynamic coefficients the paper calls unknown.
 DEFAULT_FREE = ("lift_coefficient", "drag_coefficient_lateral", "drag_coefficient_vertical")
+#: What a fit can estimate, by name: declared on the scenario's fields (:mod:`launchopt.registry`), and the log offsets.
+ESTIMABLE: dict[str, Estimable] = _estimable()
 
 
 @dataclass(frozen=True)
