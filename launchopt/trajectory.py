@@ -9,9 +9,14 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .integrate.summary import flight_summary
 from .params import Method, Scenario
 
 __all__ = ["SimulationStatus", "GroundContact", "Trajectory"]
+
+
+#: The final-state figures of a summary (``summary()["final"]``), in order.
+_FINAL = ("time_s", "distance_m", "height_m", "slip_speed_m_s", "vertical_speed_m_s", "envelope_temperature_K", "fuel_kg")
 
 
 class SimulationStatus(str, Enum):
@@ -39,22 +44,6 @@ def _readonly(array: np.ndarray) -> np.ndarray:
     array = np.array(array, dtype=float)
     array.setflags(write=False)
     return array
-
-
-def quadratic_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
-    """Vertex of the parabola through samples k-1, k, k+1 (or the sample itself at an end)."""
-    if k == 0 or k == len(t) - 1:
-        return float(t[k]), float(y[k])
-    t0, t1, t2 = t[k - 1 : k + 2]
-    y0, y1, y2 = y[k - 1 : k + 2]
-    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
-    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
-    b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / denom
-    if a >= 0.0:
-        return float(t1), float(y1)
-    tv = -b / (2.0 * a)
-    c = y1 - a * t1**2 - b * t1
-    return float(tv), float(a * tv**2 + b * tv + c)
 
 
 def _first_sign_change(t: np.ndarray, y: np.ndarray) -> float | None:
@@ -152,7 +141,7 @@ class Trajectory:
     def summary(self) -> dict[str, Any]:
         """The figures of the launch as a JSON-ready dict (SI; keys carry units)."""
         cf = self.closed_form
-        t, z, x = self.t, self.z, self.x
+        t = self.t
         out: dict[str, Any] = {
             "scenario": self.scenario.name,
             "method": self.method.value,
@@ -180,11 +169,10 @@ class Trajectory:
         out["initial_climb_angle_deg"] = (
             math.degrees(math.atan2(accel_z0, accel_x0)) if at_rest else math.degrees(self.output("climb_angle")[0])
         )
-        k = int(np.argmax(z))
-        t_peak, z_peak = quadratic_peak(t, z, k)
-        out["max_height_m"] = z_peak
-        out["time_of_max_height_s"] = t_peak
-        out["distance_at_max_height_m"] = float(np.interp(t_peak, t, x))
+        figures = {name: value[0].item() for name, value in self._figures().items()}
+        out["max_height_m"] = figures["max_height_m"]
+        out["time_of_max_height_s"] = figures["time_of_max_height_s"]
+        out["distance_at_max_height_m"] = figures["distance_at_max_height_m"]
         if len(t) > 1:
             angles = np.degrees(self.output("climb_angle")[1:])
             out["max_climb_angle_deg"] = float(max(angles.max(), out["initial_climb_angle_deg"]))
@@ -193,21 +181,16 @@ class Trajectory:
         out["excess_lift_zero_time_s"] = _first_sign_change(t, self.output("excess_lift"))
         out["ground_contact"] = None if self.ground_contact is None else self.ground_contact.as_dict()
         out["ground_contacts"] = [c.as_dict() for c in self.ground_contacts]
-        out["max_ground_penetration_m"] = float(max(0.0, -float(np.min(z))))
+        out["max_ground_penetration_m"] = figures["max_ground_penetration_m"]
         wind, ground_speed = self.output("wind_speed"), self.output("ground_speed")
         out["simulated_half_time_s"] = _first_sign_change(t, ground_speed - 0.5 * wind) if ground_speed[0] < 0.5 * wind[0] else None
-        out["fuel_kg"] = float(self.fuel_mass[-1])
-        tg = self.Tg
-        out["max_envelope_temperature_K"] = float(np.max(tg))
+        out["fuel_kg"] = figures["fuel_kg"]
+        out["max_envelope_temperature_K"] = figures["max_envelope_temperature_K"]
         out["never_exceed_temperature_K"] = self.scenario.thermal.never_exceed_temperature
-        out["never_exceed_exceeded"] = bool(np.max(tg) > self.scenario.thermal.never_exceed_temperature)
-        out["final"] = {
-            "time_s": float(t[-1]),
-            "distance_m": float(x[-1]),
-            "height_m": float(z[-1]),
-            "slip_speed_m_s": float(self.u[-1]),
-            "vertical_speed_m_s": float(self.vz[-1]),
-            "envelope_temperature_K": float(tg[-1]),
-            "fuel_kg": float(self.fuel_mass[-1]),
-        }
+        out["never_exceed_exceeded"] = figures["never_exceed_exceeded"]
+        out["final"] = {key: figures[f"final_{key}"] for key in _FINAL}
         return out
+
+    def _figures(self) -> dict[str, np.ndarray]:
+        """The sampled figures of :func:`launchopt.integrate.flight_summary`, as a batch of one."""
+        return flight_summary(self.t, self.states.T[None], self.state_names, np.array([self.scenario.thermal.never_exceed_temperature]))

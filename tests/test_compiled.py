@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -14,7 +13,7 @@ import pytest
 from launchopt.compiled import compiled
 from launchopt.model import build_model, model_options
 from launchopt.params import Method
-from launchopt.simulate import _fixed_step
+from launchopt.integrate import step_function
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -23,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_compiled_step_equals_interpreted(case_u, tmp_path, monkeypatch):
     monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
     model = build_model(model_options(case_u))
-    step = _fixed_step(model, Method.RK4)
+    step = step_function(model.options, Method.RK4)
     fast = compiled(step, enable=True)
     assert fast is not step and list(tmp_path.glob("*.so")), "expected a compiled library in the cache"
     p, x0 = model.parameters(case_u), model.scenario_initial_state(case_u)
@@ -42,7 +41,7 @@ def test_step_with_zero_parameters_folded_equals_the_general_step(case_u, method
     p = model.parameters(case_u)
     zeros = tuple(int(j) for j in np.nonzero(p == 0.0)[0])
     assert {model.parameter_names[j] for j in zeros} >= {"lift_per_slip", "volume_loss_per_slip", "heat_loss_per_slip"}
-    general, folded = _fixed_step(model, method), _fixed_step(model, method, zeros)
+    general, folded = step_function(model.options, method), step_function(model.options, method, zeros=zeros)
     assert folded.n_instructions() < general.n_instructions()
     rng = np.random.default_rng(3)
     x0 = model.scenario_initial_state(case_u)
@@ -55,7 +54,7 @@ def test_compiling_without_a_compiler_falls_back(case_u, monkeypatch, capsys):
     import launchopt.compiled as module
 
     monkeypatch.setattr(module, "_compiler", lambda: None)
-    step = _fixed_step(build_model(model_options(case_u)), Method.RK2)
+    step = step_function(model_options(case_u), Method.RK2)
     assert compiled(step, enable=True) is step
     assert "no C compiler" in capsys.readouterr().err
 
@@ -72,7 +71,7 @@ def test_benchmark_smoke(tmp_path):
 def test_evaluate_equals_the_function_call(case_u):
     # The numpy buffer path is the same call: bit for bit, and it refuses a wrong shape.
     from launchopt.compiled import evaluate
-    from launchopt.simulate import interpreted_grid
+    from launchopt.integrate import interpreted_grid
 
     model = build_model(model_options(case_u))
     grid = interpreted_grid(model.options, Method.RK4, 50)
@@ -87,7 +86,7 @@ def test_evaluate_equals_the_function_call(case_u):
 def test_compiled_grid_and_batch_equal_interpreted(case_u, tmp_path, monkeypatch):
     # The compiled grid (LAUNCHOPT_JIT) and simulate_many(jit=True): same arithmetic, to 1e-12 relative.
     from launchopt.compiled import evaluate
-    from launchopt.simulate import interpreted_grid
+    from launchopt.integrate import interpreted_grid
     from launchopt.studies import simulate_many
 
     monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import launchopt
-from launchopt.integrate import TABLEAUS, contact_substeps
+from launchopt.integrate import METHODS, FixedStep, contact_substeps
 from launchopt.params import Ground, Method
 
 # Case D with a firmer touchdown (-0.21 m/s at 150 m) than the fitted defaults' grazing one (-0.05 m/s), whose
@@ -51,8 +51,10 @@ def test_substeps_resolve_the_grounds_fastest_mode():
 
 
 def test_every_fixed_step_method_is_a_tableau():
-    assert set(TABLEAUS) == {Method.EULER, Method.RK2, Method.RK4}
-    for tableau in TABLEAUS.values():
+    assert set(METHODS) == set(Method)  # every method has its integrator
+    tableaus = {method: entry.tableau for method, entry in METHODS.items() if isinstance(entry, FixedStep)}
+    assert set(tableaus) == {Method.EULER, Method.RK2, Method.RK4}
+    for tableau in tableaus.values():
         assert sum(tableau.b) == pytest.approx(1.0, abs=1e-15)  # consistency
         for row, c in zip(tableau.A, tableau.c):
             assert sum(row) == pytest.approx(c, abs=1e-15)  # row sums are the nodes

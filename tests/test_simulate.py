@@ -456,7 +456,7 @@ def test_summary_with_ground_contact_is_json(sinking):
 def test_step_controls_equal_the_schedule_fraction():
     # The vectorised control grid is Burners.fraction step by step, bit for bit.
     from launchopt.params import Burn, Burners
-    from launchopt.simulate import step_controls
+    from launchopt.integrate import step_controls
 
     burners = Burners(count=2, schedule=(Burn(start=0.25, end=3.0, burners=1), Burn(start=3.0, end=7.3, burners=2)))
     t = 0.1 * np.arange(101)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..integrate import RK4, rk_step
 from ..model import build_model, model_options
 from ..params import Scenario
 from .measurements import CHANNEL_STATES, Channel, Measurements
@@ -147,16 +148,12 @@ class FitProblem:
 
     # -- symbolic pieces ------------------------------------------------
     def _interval(self) -> ca.Function:
-        """``substeps`` RK4 steps of length h / substeps on model.rhs: (x, q, p, h) -> x_end."""
+        """``substeps`` RK4 steps of length h / substeps on model.rhs: (x, q, p, h) -> x_end (:func:`launchopt.integrate.rk_step`)."""
         m = self.model
         x, q, p, h = ca.SX.sym("x", m.n_states), ca.SX.sym("q"), ca.SX.sym("p", m.n_parameters), ca.SX.sym("h")
         dt, state = h / self.substeps, x
         for _ in range(self.substeps):
-            k1 = m.rhs(state, q, p)
-            k2 = m.rhs(state + 0.5 * dt * k1, q, p)
-            k3 = m.rhs(state + 0.5 * dt * k2, q, p)
-            k4 = m.rhs(state + dt * k3, q, p)
-            state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            state = rk_step(m.rhs, RK4, state, q, p, dt)
         return ca.Function("fit_interval", [x, q, p, h], [state], ["x0", "q", "p", "h"], ["xf"])
 
     def _parameters_and_start(self, w, p_nominal, launch, free_nominal):

@@ -1,8 +1,9 @@
 """Explicit Runge-Kutta steps from Butcher tableaus, with sub-steps through ground contact.
 
 A method is data: its tableau (``A``, ``b``, ``c`` as in scipy's
-``integrate/_ivp/rk.py``). :func:`fixed_step` builds one step
-``x_{k+1} = Phi(x_k, u, p, h)`` of any tableau on the model's ``rhs``.
+``integrate/_ivp/rk.py``). :func:`rk_step` is one step of any tableau on
+symbols or numbers; :func:`tableau_step` builds it as the Function
+``x_{k+1} = Phi(x_k, u, p, h)`` on the model's ``rhs``.
 
 The penalty ground (:class:`launchopt.params.Ground`) is stiff: its fastest
 mode is ``lambda = omega0 (zeta + sqrt(zeta^2 - 1))`` (45 /s for the default
@@ -22,9 +23,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from ..params import Method
-
-__all__ = ["Tableau", "TABLEAUS", "fixed_step", "contact_substeps"]
+__all__ = ["Tableau", "EULER", "MIDPOINT", "RK4", "rk_step", "tableau_step", "contact_substeps"]
 
 #: Resolve the ground's fastest mode with |lambda| h_sub <= this (RK4's error per sub-step ~ (0.1)^5 / 120).
 _STIFF_STEP = 0.1
@@ -40,12 +39,12 @@ class Tableau:
     c: tuple[float, ...]
 
 
-TABLEAUS = {
-    Method.EULER: Tableau(A=((),), b=(1.0,), c=(0.0,)),
-    # The paper's RK2: the midpoint rule (slope at the half step, applied from the start).
-    Method.RK2: Tableau(A=((), (0.5,)), b=(0.0, 1.0), c=(0.0, 0.5)),
-    Method.RK4: Tableau(A=((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), b=(1 / 6, 1 / 3, 1 / 3, 1 / 6), c=(0.0, 0.5, 0.5, 1.0)),
-}
+#: Forward Euler.
+EULER = Tableau(A=((),), b=(1.0,), c=(0.0,))
+#: The paper's RK2: the midpoint rule (slope at the half step, applied from the start).
+MIDPOINT = Tableau(A=((), (0.5,)), b=(0.0, 1.0), c=(0.0, 0.5))
+#: The classical fourth-order Runge-Kutta method.
+RK4 = Tableau(A=((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), b=(1 / 6, 1 / 3, 1 / 3, 1 / 6), c=(0.0, 0.5, 0.5, 1.0))
 
 
 def _stages(f, tableau: Tableau, x, h):
@@ -65,20 +64,22 @@ def _stages(f, tableau: Tableau, x, h):
     return states, x + h * increment
 
 
-def _plain_step(model, method: Method, used_parameters, x, u, h):
-    tableau = TABLEAUS[method]
-    return _stages(lambda state: model.rhs(state, u, used_parameters), tableau, x, h)
+def rk_step(rhs, tableau: Tableau, x, u, p, h):
+    """One step of ``tableau`` on ``rhs(x, u, p)`` from ``x`` over ``h`` (CasADi symbols or numbers)."""
+    return _stages(lambda state: rhs(state, u, p), tableau, x, h)[1]
 
 
-def fixed_step(model, method: Method, zeros: tuple[int, ...] = (), substeps: int = 1) -> ca.Function:
-    """One step ``(x0, u, p, h) -> xf`` of ``method``.
+def tableau_step(model, tableau: Tableau, name: str, zeros: tuple[int, ...] = (), substeps: int = 1) -> ca.Function:
+    """One step ``(x0, u, p, h) -> xf`` of ``tableau`` on ``model.rhs``, named ``{name}_step``.
 
     Parameters
     ----------
     model : Model
         The built model; with ``model.options.ground`` the step sub-steps through contact.
-    method : Method
-        A fixed-step method (a key of :data:`TABLEAUS`).
+    tableau : Tableau
+        The method.
+    name : str
+        Prefix of the Function's name (the method's name).
     zeros : tuple of int
         Entries of ``p`` taken as the constant 0; the caller guarantees they are
         0, and the terms they multiply fold away (the same result for finite values).
@@ -86,27 +87,25 @@ def fixed_step(model, method: Method, zeros: tuple[int, ...] = (), substeps: int
         Sub-steps of a step that touches the ground (``substeps > 1`` only
         matters with the ground model; see :func:`contact_substeps`).
     """
-    if method not in TABLEAUS:
-        raise ValueError(f"not a fixed-step method: {method}; expected one of {', '.join(m.value for m in TABLEAUS)}")
     x = ca.SX.sym("x", model.n_states)
     u = ca.SX.sym("u", model.n_controls)
     p = ca.SX.sym("p", model.n_parameters)
     h = ca.SX.sym("h")
     used = ca.vertcat(*[ca.SX(0.0) if i in zeros else p[i] for i in range(model.n_parameters)]) if zeros else p
-    states, x_next = _plain_step(model, method, used, x, u, h)
+    states, x_next = _stages(lambda state: model.rhs(state, u, used), tableau, x, h)
     # Common subexpressions (densities, areas, weights) computed once per step: the same operations.
-    plain = ca.Function(f"{method.value}_step", [x, u, p, h], [ca.cse(x_next)], ["x0", "u", "p", "h"], ["xf"])
+    plain = ca.Function(f"{name}_step", [x, u, p, h], [ca.cse(x_next)], ["x0", "u", "p", "h"], ["xf"])
     if not model.options.ground or substeps <= 1:
         return plain
     iz = model.state_index("z")
     lowest = ca.mmin(ca.vertcat(x[iz], x_next[iz], *[s[iz] for s in states[1:]]))
-    probe = ca.Function(f"{method.value}_probe", [x, u, p, h], [ca.cse(x_next), lowest])
+    probe = ca.Function(f"{name}_probe", [x, u, p, h], [ca.cse(x_next), lowest])
     sub = plain.mapaccum(substeps)
     X, U, P, H = ca.MX.sym("x", model.n_states), ca.MX.sym("u", model.n_controls), ca.MX.sym("p", model.n_parameters), ca.MX.sym("h")
     end, low = probe(X, U, P, H)
     fine = sub(X, ca.repmat(U, 1, substeps), ca.repmat(P, 1, substeps), ca.repmat(H / substeps, 1, substeps))[:, -1]
     result = ca.if_else(low < 0.0, fine, end, True)
-    return ca.Function(f"{method.value}_contact_step_{substeps}", [X, U, P, H], [result], ["x0", "u", "p", "h"], ["xf"])
+    return ca.Function(f"{name}_contact_step_{substeps}", [X, U, P, H], [result], ["x0", "u", "p", "h"], ["xf"])
 
 
 def contact_substeps(step: float, ground_frequency: float, damping_ratio: float) -> int:

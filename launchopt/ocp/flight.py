@@ -6,43 +6,22 @@ z = 0, and the constraint z >= 0 is what keeps it up. Two places need that
 ground-free flight: the initial guess (a trajectory over the whole horizon,
 whatever the guess temperature) and the verification (how far below the
 ground a flight that touched down would go, in metres). Both integrate the
-model's ``rhs`` Function with cvodes here.
+model's ``rhs`` with cvodes through :func:`launchopt.integrate.flight`,
+restarted at every change of the controls.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
-import casadi as ca
 import numpy as np
 
 from ..errors import SolverError
+from ..integrate import flight
 from ..model import ModelOptions, build_model
+from ..params import Method
 
 __all__ = ["free_flight"]
-
-
-@functools.lru_cache(maxsize=32)
-def _flight_function(options: ModelOptions, n_steps: int, rtol: float, atol: float) -> ca.Function:
-    """cvodes Function ``(x0, U, p, h) -> X``: states after each of n_steps steps of length h.
-
-    Time is scaled, tau = t / h, so one built integrator serves every step length.
-    """
-    model = build_model(options)
-    x = ca.SX.sym("x", model.n_states)
-    u = ca.SX.sym("u", model.n_controls)
-    p = ca.SX.sym("p", model.n_parameters)
-    h = ca.SX.sym("h")
-    dae = {"x": x, "u": u, "p": ca.vertcat(p, h), "ode": h * model.rhs(x, u, p)}
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 200000}
-    integrator = ca.integrator("free_flight", "cvodes", dae, 0.0, list(range(1, n_steps + 1)), opts)
-    x0 = ca.MX.sym("x0", model.n_states)
-    controls = ca.MX.sym("U", model.n_controls, n_steps)
-    pm = ca.MX.sym("p", model.n_parameters)
-    hm = ca.MX.sym("h")
-    states = integrator(x0=x0, u=controls, p=ca.vertcat(pm, hm))["xf"]
-    return ca.Function("free_flight_grid", [x0, controls, pm, hm], [states], ["x0", "U", "p", "h"], ["X"])
 
 
 def free_flight(
@@ -92,12 +71,11 @@ def free_flight(
     h = duration / n_steps
     if controls is None:
         controls = np.zeros((model.n_controls, n_steps))
-    grid = _flight_function(options, n_steps, float(rtol), float(atol))
     try:
-        states = np.asarray(grid(initial_state, controls, parameters, h)).T
+        states, _ = flight(options, Method.CVODES, initial_state, np.asarray(controls, dtype=float), parameters, h,
+                           rtol=float(rtol), atol=float(atol))
     except RuntimeError as exc:
         raise SolverError(f"free flight: cvodes failed: {exc}", status="integrator_error") from exc
-    states = np.vstack([np.asarray(initial_state, dtype=float)[None, :], states])
     if not np.all(np.isfinite(states)):
         raise SolverError("free flight: non-finite states", status="non_finite")
     return h * np.arange(n_steps + 1), states

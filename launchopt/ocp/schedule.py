@@ -5,10 +5,9 @@ installed power ``burners.count * burners.power``, constant over each
 collocation interval. It is not a schedule of whole burners (a
 :class:`launchopt.params.Burn` list), so :func:`launchopt.simulate` cannot
 run it; :func:`simulate_schedule` does, with one cvodes call per interval
-through :func:`launchopt.simulate.integrate` (a multi-point cvodes call with
-piecewise-constant controls fails its error test at the jumps, casadi issue
-#3189; restarting at each interval edge does not). Like the NLP, it has no
-ground model: a flight that goes below z = 0 shows how far.
+through :func:`launchopt.integrate.integrate` (restarted at each interval
+edge). Like the NLP, it has no ground model: a flight that goes below z = 0
+shows how far.
 
 :func:`hottest_schedule` is the flight that heats as hard as allowed: burners
 off during the reaction delay, then full power until T_g reaches the
@@ -31,8 +30,7 @@ from ..errors import SolverError
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Burners, Method, Scenario
-from ..integrate import passing_end
-from ..simulate import grid_function, integrate
+from ..integrate import integrate, passing_end, step_function
 from ..trajectory import SimulationStatus, Trajectory
 from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_flight, failed_verification
 
@@ -227,7 +225,7 @@ def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burner
     Each step of length ``step`` gets the q (clipped to [0, 1]) whose
     predicted T_g at the step's end is the limit less 0.01 K: the heat
     balance is affine in q, dT_g/dt = a + b q. The flight is integrated by
-    RK4 on the same steps (no ground model).
+    RK4 on the same steps (:func:`launchopt.integrate.step_function`, no ground model).
 
     Returns
     -------
@@ -242,7 +240,7 @@ def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burner
     duration = scenario.simulation.duration
     n_steps = max(1, math.ceil(duration / step - 1e-9))
     h = duration / n_steps
-    advance = grid_function(options, Method.RK4, 1)
+    advance = step_function(options, Method.RK4)
     it = model.state_index("Tg")
     target = max_envelope_temperature - _HOLD_MARGIN
     t = h * np.arange(n_steps + 1)

@@ -34,7 +34,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import SolverError
-from ..integrate import passing_end
+from ..integrate import passing_end, step_controls
 from ..model import model_options, build_model
 from ..obstacles import ClearanceRequirement, achieved_clearance
 from ..params import AfterContact, Scenario
@@ -220,8 +220,8 @@ def _judge_flight(scenario: Scenario, step: float, rtol: float, atol: float):
         p = build_model(options).parameters(scenario)
         n_steps = max(1, math.ceil(remaining / step - 1e-9))
         edges = float(t[-1]) + remaining * np.arange(n_steps + 1) / n_steps
-        burner = [[scenario.burners.fraction(a, b) for a, b in zip(edges[:-1], edges[1:])]]
-        t_more, states_more = free_flight(options, p, states[-1], remaining, step, controls=np.array(burner), rtol=rtol, atol=atol)
+        burner = step_controls(scenario.burners, edges)[None, :]
+        t_more, states_more = free_flight(options, p, states[-1], remaining, step, controls=burner, rtol=rtol, atol=atol)
         continued_from = float(t[-1])
         t = np.concatenate([t, t[-1] + t_more[1:]])
         states = np.vstack([states, states_more[1:]])

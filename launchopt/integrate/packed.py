@@ -1,0 +1,84 @@
+"""Many launches on one fixed-step grid: packs of launches in one Function, mapped over the packs.
+
+One launch's Runge-Kutta step is a chain of dependent products and
+divisions (latency-bound); the steps of a pack of :data:`PACK` launches are
+independent chains side by side, which the CPU overlaps. The packs are
+mapped with ``Function.map`` (in threads when compiled), and the samples come
+back through ``Function.buffer`` straight into numpy, each state's samples
+of a launch one contiguous row. Timings: BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import casadi as ca
+import numpy as np
+
+from ..compiled import compiled, evaluate
+from ..model import build_model
+from ..params import Method
+from .flight import step_function
+
+__all__ = ["PACK", "sample_grid", "mapped_grid", "integrate_packs"]
+
+#: Launches integrated together in one grid Function.
+PACK = 4
+
+
+@functools.lru_cache(maxsize=16)
+def sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[int, ...] = (), pack: int = 1,
+                substeps: int = 1) -> ca.Function:
+    """``(x0, U, p, h) -> S``: the samples of ``pack`` launches, S = [vec(x0), X]^T ((n_steps + 1) x (n_states pack)).
+
+    ``x0`` is n_states x pack and ``p`` n_parameters x pack (a launch a
+    column), ``U`` the common controls (n_controls x n_steps). Each launch's
+    samples take n_states consecutive columns, so a map over packs lays every
+    state's samples of a launch out as one contiguous row of the transposed
+    buffer, with no copy. ``zeros``: parameters taken as 0
+    (:func:`~launchopt.integrate.fixed_step.tableau_step`). A fixed-step
+    method only. Compiled to C with ``jit`` (once per model, method, steps,
+    zeros and pack; cached on disk).
+    """
+    model = build_model(options)
+    step = step_function(options, method, substeps=substeps, zeros=zeros)
+    sym = ca.SX if substeps <= 1 else ca.MX  # the contact step's short-circuit branch is an MX node
+    x, u = sym.sym("x", model.n_states, pack), sym.sym("u", model.n_controls)
+    p, h = sym.sym("p", model.n_parameters, pack), sym.sym("h")
+    packed = ca.Function(f"{step.name()}_x{pack}", [x, u, p, h], [ca.horzcat(*[step(x[:, j], u, p[:, j], h) for j in range(pack)])])
+    x0, controls = ca.MX.sym("x0", model.n_states, pack), ca.MX.sym("U", model.n_controls, n_steps)
+    p0, h0 = ca.MX.sym("p", model.n_parameters, pack), ca.MX.sym("h")
+    states = packed.mapaccum(n_steps)(x0, controls, ca.repmat(p0, 1, n_steps), ca.repmat(h0, 1, n_steps))  # n_states x (pack n_steps)
+    samples = ca.horzcat(ca.vec(x0), ca.reshape(states, model.n_states * pack, n_steps)).T
+    function = ca.Function(f"samples_{method.value}_grid_{n_steps}_x{pack}", [x0, controls, p0, h0], [samples], ["x0", "U", "p", "h"], ["S"])
+    return compiled(function, enable=True) if jit else function
+
+
+@functools.lru_cache(maxsize=32)
+def mapped_grid(options, method: Method, n_steps: int, packs: int, jit: bool, threads: int, zeros: tuple[int, ...] = (),
+                pack: int = 1, substeps: int = 1) -> ca.Function:
+    """:func:`sample_grid` mapped over ``packs`` packs, in ``threads`` threads.
+
+    Every input is the map's own (U and h repeated per pack), so
+    :func:`~launchopt.compiled.evaluate` fills numpy arrays without DM
+    conversions or an MX wrapper's copies.
+    """
+    grid = sample_grid(options, method, n_steps, jit, zeros, pack, substeps)
+    return grid.map(packs, "thread", threads) if threads > 1 else grid.map(packs)
+
+
+def integrate_packs(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,
+                    pack: int = PACK) -> np.ndarray:
+    """States at every sample, (launches, n_states, n_steps + 1), from a :func:`mapped_grid` of ``packs`` packs.
+
+    Numeric evaluation only (it may run in a background thread; the grid is
+    built beforehand). ``x0`` and ``p`` have a launch a row. The launches go
+    in packs of ``pack``, the last one padded with copies of the last launch,
+    whose results are dropped.
+    """
+    count, n_states = x0.shape
+    if packs * pack > count:
+        x0 = np.vstack([x0, np.repeat(x0[-1:], packs * pack - count, axis=0)])
+        p = np.vstack([p, np.repeat(p[-1:], packs * pack - count, axis=0)])
+    (samples,) = evaluate(grid, x0.T, np.tile(controls, (1, packs)), p.T, np.full((1, packs), h))  # (n_steps + 1) x (n_states * launches)
+    return samples.T.reshape(packs * pack, n_states, controls.shape[1] + 1)[:count]
