@@ -1,12 +1,15 @@
 """Reproduce the seed paper's cases U (Figs. 2-4) and D (Figs. 5-7) beside the paper's numbers.
 
-    python scripts/reproduce_paper.py [--out out/paper]
+    python scripts/reproduce_paper.py [--out out/paper] [--force]
 
-Writes OUT/case_u/fig2_speeds.png, fig3_trajectory.png, fig4_forces.png with
-the paper's RK2 (0.1 s) curve, and the Euler and no-drag (Eqs. 9-10) curves
-overlaid as in the paper, OUT/case_d/ the same figures for case D (the
-paper's Figs. 5-7, RK2 0.1 s), and comparison.json in each. cvodes at tight
-tolerance is the accuracy reference.
+Writes OUT/case_u/fig2_speeds.png, fig3_trajectory.png, fig4_forces.png (cvodes at
+tight tolerance, the accuracy reference, with the paper's RK2 0.1 s and Euler 0.1 s
+overlaid on every figure, and the no-drag closed forms, Eqs. 9-10, on the vertical
+speed and the height), OUT/case_d/fig5_speeds.png, fig6_trajectory.png,
+fig7_forces.png (cvodes with RK2 0.1 s overlaid; no closed form: the envelope is
+distorted), and comparison.json in each. OUT follows the CLI's rule: it must be new
+or empty, or --force replaces it if launchopt wrote it (exit 2 otherwise, before any
+work); it is assembled in a temporary folder and renamed into place.
 """
 
 from __future__ import annotations
@@ -19,10 +22,12 @@ import numpy as np
 
 import launchopt
 from launchopt.constants import ZERO_CELSIUS
-from launchopt.output import write_summary
+from launchopt.output import OutputExistsError, check_output_directory, output_directory, write_summary
 from launchopt.plots import write_figures
 
 ROOT = Path(__file__).resolve().parents[1]
+CASE_U_FIGURES = ("fig2_speeds.png", "fig3_trajectory.png", "fig4_forces.png")
+CASE_D_FIGURES = ("fig5_speeds.png", "fig6_trajectory.png", "fig7_forces.png")  #: the paper's Figs. 5-7
 
 # (summary key, paper's printed value, unit, how to show ours)
 CASE_U_ROWS = (
@@ -89,35 +94,18 @@ def print_rows(title: str, rows, ours: dict[str, float]) -> None:
         print(f"{key:40s} {paper:10.2f} {ours[key]:12.3f}  {unit}")
 
 
-def reproduce_case_d(out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    scenario = launchopt.load_scenario(ROOT / "problems" / "daidzic_case_d.yaml")
-    reference = launchopt.simulate(scenario, method="cvodes", step=0.1)
-    rk2 = launchopt.simulate(scenario, method="rk2", step=0.1)
-    paths = write_figures(rk2, out, comparisons=(reference,))
-    ours = case_d_figures(reference)
-    print_rows("Case D (cvodes; figures RK2 0.1 s with cvodes dashed)", CASE_D_ROWS, ours)
-    write_summary({"case_d": ours, "paper": {k: v for k, v, _ in CASE_D_ROWS}}, out / "comparison.json")
-    print("wrote " + ", ".join(str(p) for p in paths + [out / "comparison.json"]))
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
-    args = parser.parse_args(argv)
-    out = Path(args.out) / "case_u"
-    out.mkdir(parents=True, exist_ok=True)
-
+def reproduce_case_u(out: Path) -> list[Path]:
+    """Case U into ``out``: Figs. 2-4 and comparison.json; prints the table."""
+    out.mkdir()
     scenario = launchopt.load_scenario(ROOT / "problems" / "daidzic_case_u.yaml")
     reference = launchopt.simulate(scenario, method="cvodes", step=0.1)
     rk2 = launchopt.simulate(scenario, method="rk2", step=0.1)
     rk2_coarse = launchopt.simulate(scenario, method="rk2", step=0.2)
     rk4 = launchopt.simulate(scenario, method="rk4", step=0.1)
     euler = launchopt.simulate(scenario, method="euler", step=0.1)
-    paths = write_figures(rk2, out, comparisons=(euler,), no_drag=True)
-
+    paths = write_figures(reference, out, comparisons=(rk2, euler), no_drag=True, names=CASE_U_FIGURES)
     ours = case_u_figures(reference)
-    print_rows("Case U (cvodes)", CASE_U_ROWS, ours)
+    print_rows("Case U (cvodes; figures: cvodes, RK2 0.1 s dashed, Euler 0.1 s dash-dot, no drag dotted)", CASE_U_ROWS, ours)
     z_ref = np.interp(rk2_coarse.t, reference.t, reference.z)
     differences = {
         "rk2_0.1_max_abs_z_error_m": float(np.max(np.abs(rk2.z - reference.z))),
@@ -128,8 +116,35 @@ def main(argv: list[str] | None = None) -> int:
     for key, value in differences.items():
         print(f"{key:40s} {'':10s} {value:12.2e}  m (against cvodes)")
     write_summary({"case_u": ours, "paper": {k: v for k, v, _ in CASE_U_ROWS}, "methods": differences}, out / "comparison.json")
-    print("wrote " + ", ".join(str(p) for p in paths + [out / "comparison.json"]))
-    reproduce_case_d(Path(args.out) / "case_d")
+    return paths + [out / "comparison.json"]
+
+
+def reproduce_case_d(out: Path) -> list[Path]:
+    """Case D into ``out``: Figs. 5-7 and comparison.json; prints the table."""
+    out.mkdir()
+    scenario = launchopt.load_scenario(ROOT / "problems" / "daidzic_case_d.yaml")
+    reference = launchopt.simulate(scenario, method="cvodes", step=0.1)
+    rk2 = launchopt.simulate(scenario, method="rk2", step=0.1)
+    paths = write_figures(reference, out, comparisons=(rk2,), names=CASE_D_FIGURES)
+    ours = case_d_figures(reference)
+    print_rows("Case D (cvodes; figures: cvodes, RK2 0.1 s dashed)", CASE_D_ROWS, ours)
+    write_summary({"case_d": ours, "paper": {k: v for k, v, _ in CASE_D_ROWS}}, out / "comparison.json")
+    return paths + [out / "comparison.json"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/paper", help="output folder, new or empty (default: out/paper)")
+    parser.add_argument("--force", action="store_true", help="replace an output folder that launchopt wrote, at the end")
+    args = parser.parse_args(argv)
+    try:
+        check_output_directory(args.out, args.force)  # refused before any work, as the CLI does
+        with output_directory(args.out, force=args.force) as staging:
+            written = reproduce_case_u(staging / "case_u") + reproduce_case_d(staging / "case_d")
+    except OutputExistsError as exc:
+        print(f"reproduce_paper: error: {exc}", file=sys.stderr)
+        return 2
+    print("\nwrote " + ", ".join(str(Path(args.out) / p.relative_to(staging)) for p in written))
     return 0
 
 
