@@ -1,4 +1,4 @@
-"""Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``, ``launchopt bench``.
+"""Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``, ``launchopt bench``, ``launchopt schema``.
 
 Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
 optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
@@ -89,6 +89,14 @@ def _parser() -> argparse.ArgumentParser:
     from . import benchmarks
 
     benchmarks.add_arguments(bench)
+    commands.add_parser(
+        "schema",
+        help="print the JSON Schema of scenario and study files (for editors: yaml-language-server)",
+        description="Print a JSON Schema (draft 2020-12) of scenario and study files, derived from the parameter "
+        "registry: keys, units, ranges, choices, required keys. Save it and point your editor at it, e.g. "
+        "'launchopt schema > launchopt.schema.json' and '# yaml-language-server: $schema=launchopt.schema.json' "
+        "as the first line of a scenario file (README, \"Scenario files in an editor\").",
+    )
     return parser
 
 
@@ -112,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             from . import benchmarks
 
             return benchmarks.run(args)
-        return {"simulate": _simulate, "optimize": _optimize}[args.command](args)
+        return {"simulate": _simulate, "optimize": _optimize, "schema": _schema}[args.command](args)
     except ScenarioError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -131,6 +139,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"launchopt: internal error: {exc.__class__.__name__}: {exc} (a bug: please report it; "
               "set LAUNCHOPT_DEBUG=1 for the traceback)", file=sys.stderr)
         return EXIT_FAILURE
+
+
+def _schema(args: argparse.Namespace) -> int:
+    """``launchopt schema``: the JSON Schema of scenario files on stdout."""
+    import json
+
+    from .json_schema import json_schema
+
+    print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
+    return EXIT_OK
 
 
 def _simulate(args: argparse.Namespace) -> int:
