@@ -28,9 +28,10 @@ from .constants import GAS_CONSTANT_AIR, STANDARD_GRAVITY
 from .contact import damping_ratio_for_restitution
 from .errors import ParameterError, ParameterTypeError, brief, printable
 from .obstacles import ClearanceRequirement, Obstacle
-from .registry import Fit, check_fields, choice, quantity, structured, whole
+from .checks import interval_text
+from .registry import Fit, check_fields, choice, parameters, quantity, structured, whole
 from .settings import OptimizeSettings
-from .wind import Wind, WindProfile, speed_range, speed_samples
+from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_range, speed_samples
 
 _damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
 
@@ -430,11 +431,6 @@ class SimulationSettings:
 
 #: Ceiling of the flight above the release height without ``simulation.max_height``. [m]
 DEFAULT_CEILING_ABOVE_RELEASE = 2000.0
-#: Greatest wind speed at any height from the release to the ceiling. 60 m/s (117 kn) is nearly
-#: twice hurricane force (32.7 m/s, Beaufort 12), beyond the sustained winds of all but the
-#: strongest tropical cyclones in the lowest 2 km; it is also Mach 0.18, inside the Mach 0.3 up
-#: to which the model's incompressible dynamic pressure holds. The same bound as Wind.speed. [m/s]
-MAX_WIND_SPEED = 60.0
 #: Greatest acceleration, in g, at release and at the largest slip speed the winds allow. A
 #: certified envelope carries a limit load factor of 1.4 (14 CFR 31.23) times a safety factor of
 #: 5 (CS 31HB.25): 7 g breaks it; the model's rigid envelope with constant coefficients means
@@ -604,20 +600,27 @@ def check_physical_bounds(scenario: Scenario) -> None:
     _check_accelerations(scenario.balloon, scenario.site, launch, scenario.distortion, release_slip, largest_slip)
 
 
+@functools.lru_cache(maxsize=None)
+def _declared(cls: type, name: str):
+    """The registry's Parameter of the field ``name`` of ``cls``."""
+    return dict(parameters(cls))[name]
+
+
 def _check_distortion_laws(balloon: Balloon, thermal: Thermal, d: Distortion, largest_slip: float) -> None:
     """Each distortion law, linear in |u|, within its quantity's range from |u| = 0 to the largest slip."""
-    laws = (
-        ("lateral_drag_per_slip", "C_Dx", balloon.drag_coefficient_lateral, d.lateral_drag_per_slip, 5.0),
-        ("vertical_drag_per_slip", "C_Dz", balloon.drag_coefficient_vertical, d.vertical_drag_per_slip, 5.0),
-        ("lift_per_slip", "C_L", balloon.lift_coefficient, d.lift_per_slip, 5.0),
-        ("heat_loss_per_slip", "U", thermal.heat_loss_coefficient, d.heat_loss_per_slip, 500.0),
+    laws = (  # (law, symbol, the quantity's section and field, whose declared range the law must keep)
+        ("lateral_drag_per_slip", "C_Dx", balloon, "drag_coefficient_lateral"),
+        ("vertical_drag_per_slip", "C_Dz", balloon, "drag_coefficient_vertical"),
+        ("lift_per_slip", "C_L", balloon, "lift_coefficient"),
+        ("heat_loss_per_slip", "U", thermal, "heat_loss_coefficient"),
     )
-    for name, symbol, base, slope, high in laws:
-        value = base + slope * largest_slip
-        if slope and not 0.0 <= value <= high:
+    for name, symbol, section, field_name in laws:
+        slope, spec = getattr(d, name), _declared(type(section), field_name)
+        value = getattr(section, field_name) + slope * largest_slip
+        if slope and not spec.contains(value):
             raise ParameterError(
                 f"distortion.{name}",
-                f"expected {symbol} + k |u| in [0, {high:g}] up to the largest slip speed {largest_slip:.3g} m/s, got {value:.4g}",
+                f"expected {symbol} + k |u| in {interval_text(spec.low, spec.high)} up to the largest slip speed {largest_slip:.3g} m/s, got {value:.4g}",
             )
 
 

@@ -37,10 +37,10 @@ import pkgutil
 from typing import Mapping
 
 from ..registry import check_fields, choice, parameters
-from .profile import PROFILES, Common, Profile
+from .profile import MAX_WIND_SPEED, PROFILES, Common, Profile
 
 __all__ = [
-    "Wind", "WindProfile", "Profile", "PROFILES", "DEFAULT_PROFILE", "profile_class",
+    "Wind", "WindProfile", "Profile", "PROFILES", "DEFAULT_PROFILE", "MAX_WIND_SPEED", "profile_class",
     "parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_range",
 ]
 

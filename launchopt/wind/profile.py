@@ -30,7 +30,14 @@ from typing import ClassVar
 
 from ..registry import Fit, quantity
 
-__all__ = ["Profile", "Common", "PROFILES"]
+__all__ = ["Profile", "Common", "PROFILES", "MAX_WIND_SPEED"]
+
+#: Greatest wind speed at any height from the release to the ceiling. 60 m/s (117 kn) is nearly
+#: twice hurricane force (32.7 m/s, Beaufort 12), beyond the sustained winds of all but the
+#: strongest tropical cyclones in the lowest 2 km; it is also Mach 0.18, inside the Mach 0.3 up
+#: to which the model's incompressible dynamic pressure holds. The range of ``wind.speed``, and the
+#: bound of the wind over the heights the flight can reach (:func:`launchopt.params.check_physical_bounds`). [m/s]
+MAX_WIND_SPEED = 60.0
 
 #: Profile name -> its class, filled as the profile modules are imported.
 PROFILES: dict[str, type["Profile"]] = {}
@@ -58,7 +65,7 @@ class Common:
     """The fields every wind has, whatever its profile (the first and the last of :class:`launchopt.wind.Wind`)."""
 
     speed: float = quantity(
-        unit="m/s", low=0.0, high=60.0, symbol="wind_speed", fit=Fit(0.0, 40.0, typical=5.0),
+        unit="m/s", low=0.0, high=MAX_WIND_SPEED, symbol="wind_speed", fit=Fit(0.0, 40.0, typical=5.0),
         doc="Wind speed: the uniform value, the value at the ground (linear), at the reference height (power_law), "
         "above the shelter (shelter).",
     )

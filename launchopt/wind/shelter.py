@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from ..registry import Fit, quantity
-from .profile import Profile
+from .profile import MAX_WIND_SPEED, Profile
 
 
 @dataclass(frozen=True)
@@ -19,7 +19,7 @@ class Shelter(Profile, name="shelter"):
 
     shelter_height: float = quantity(0.0, "m", 0.0, 200.0, symbol="wind_shelter_height", fit=Fit(0.0, 200.0, typical=5.0),
                                      doc="shelter: top of the sheltered layer.")
-    sheltered_speed: float = quantity(0.0, "m/s", 0.0, 60.0, symbol="wind_sheltered_speed", fit=Fit(0.0, 40.0, typical=1.0),
+    sheltered_speed: float = quantity(0.0, "m/s", 0.0, MAX_WIND_SPEED, symbol="wind_sheltered_speed", fit=Fit(0.0, 40.0, typical=1.0),
                                       doc="shelter: wind below the shelter height.")
     transition_width: float = quantity(0.5, "m", 0.0, 50.0, low_open=True, symbol="wind_transition_width",
                                        doc="shelter: width of the tanh blend.")
