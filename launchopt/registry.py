@@ -33,7 +33,7 @@ from typing import Any, Callable, Iterator
 from .checks import check_range, check_whole, interval_text
 from .errors import ParameterError
 
-__all__ = ["Fit", "Parameter", "quantity", "whole", "choice", "parameter", "parameters", "check_fields", "fit_bounds"]
+__all__ = ["Fit", "Parameter", "quantity", "whole", "choice", "structured", "parameter", "parameters", "required", "check_fields", "fit_bounds"]
 
 #: Key of the field metadata holding the Parameter.
 META = "launchopt"

@@ -86,7 +86,7 @@ def section_keys(cls: type, users: Mapping[str, tuple[str, ...]] | None = None) 
 FILE_KEYS: dict[str, dict[str, Key]] = {
     "site": {"pressure_altitude": key_of(Parameter(unit="m", low=-600.0, high=20000.0, doc="ISA pressure altitude of the site (or give pressure)."))},
     "simulation": {"max_duration": key_of(dataclasses.replace(
-        registry.parameters(SimulationSettings)[0][1], words=(), doc="duration auto: the longest flight (default 600 s)."))},
+        dict(registry.parameters(SimulationSettings))["duration"], words=(), doc="duration auto: the longest flight (default 600 s)."))},
 }
 
 
