@@ -202,6 +202,10 @@ def _optimize(args: argparse.Namespace) -> int:
                     trajectory, staging, scenario.obstacles, scenario.clearance.margin, result.max_envelope_temperature,
                     plan=plan_flight, burns=() if plan is None else plan.burns,
                 )
+        if not args.no_plots:  # the pilot's one page, for every outcome (infeasible and not reached say so)
+            from .card import write_launch_card
+
+            write_launch_card(result, scenario, staging)
         written = sorted(p.name for p in staging.iterdir())
     if not args.quiet:
         print(format_optimization(summary))
@@ -211,28 +215,45 @@ def _optimize(args: argparse.Namespace) -> int:
     return exit_code(summary["status"])
 
 
+#: Human names of the optimisation tasks (the machine keys stay in summary.json and on the command line).
+_TASK_NAMES = {"min_launch_temperature": "minimum launch temperature", "min_fuel": "least propane"}
+
+
 def format_optimization(s: dict) -> str:
-    """A short human summary of an optimisation result (every field may be null)."""
+    """A short human summary of an optimisation result (every field may be null).
+
+    The verdict, the message (in the human names: "launch temperature"), each
+    obstacle, the pilot plan in one line when there is one, and the re-simulation
+    only when it violates a constraint.
+    """
+    from .labels import human_text
+
     verdict = "FEASIBLE, verified" if s.get("success") else f"NOT SUCCESSFUL ({s.get('status')})"
     iterations = s.get("iterations")
-    lines = [f"{s.get('task')}: {verdict}  [Ipopt: {s.get('solver_status')}, {iterations if iterations is not None else '?'} iterations]",
-             f"  {s.get('message')}"]
+    task = s.get("task")
+    lines = [f"{_TASK_NAMES.get(task, task)}: {verdict}  [Ipopt: {s.get('solver_status')}, {iterations if iterations is not None else '?'} iterations]",
+             f"  {human_text(str(s.get('message')))}"]
     for obstacle in s.get("obstacles") or []:
         achieved = obstacle.get("achieved_m")
-        reached = "not reached" if achieved is None else f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
+        if achieved is None:
+            reached = "not reached"
+        elif achieved <= 0.0:
+            reached = "none (on the ground before it)"
+        else:
+            reached = f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
         required = obstacle.get("required_m")
         needs = "?" if required is None else f"{required:.1f} m"
         distance = obstacle.get("distance_m")
         where = "" if distance is None else f" at {distance:.0f} m"
         lines.append(f"  {obstacle.get('name')}{where}: needs {needs}, flies {reached}")
-    for burn in s.get("burn_plan") or []:
-        burn = burn or {}
-        lines.append(f"  pilot plan: {burn.get('burners')} burner(s) from {_n(burn.get('start_s'), 'g')} s to {_n(burn.get('end_s'), 'g')} s")
-    if s.get("burn_plan"):
-        plan_check = s.get("burn_plan_verification") or {}
-        verdict = "clears every constraint" if plan_check.get("clears") else "FAILS a constraint (see the message)"
+    burns = [burn or {} for burn in s.get("burn_plan") or []]
+    if burns:
+        plan = ", then ".join(f"{b.get('burners')} burner{'' if b.get('burners') == 1 else 's'} {_n(b.get('start_s'), 'g')}-{_n(b.get('end_s'), 'g')} s"
+                              for b in burns)
         fuel = s.get("burn_plan_fuel_kg")
-        lines.append(f"  pilot plan {verdict}" + (f"; propane {fuel:.2f} kg" if fuel is not None else ""))
+        clears = (s.get("burn_plan_verification") or {}).get("clears")
+        lines.append(f"  pilot plan: {plan}" + (f", propane {fuel:.2f} kg" if fuel is not None else "")
+                     + ("; clears every constraint" if clears else "; FAILS a constraint (see the message)"))
     verification = s.get("verification")
     if verification is not None and not verification.get("clears"):
         worst = verification.get("max_violation_m")

@@ -13,7 +13,7 @@ import numpy as np
 
 from .constants import ZERO_CELSIUS
 
-__all__ = ["key_name", "field_name", "field_unit", "pretty_unit", "from_kelvin", "TEMPERATURE_UNITS"]
+__all__ = ["key_name", "field_name", "field_unit", "pretty_unit", "from_kelvin", "human_text", "TEMPERATURE_UNITS"]
 
 #: Display names of the scenario keys a study may vary (others: the key's name in words).
 KEY_NAMES = {
@@ -63,6 +63,9 @@ _SUFFIXES = (("_m_s2", "m/s^2"), ("_m_s", "m/s"), ("_kg_m3", "kg/m^3"), ("_deg",
 
 #: The absolute temperature units a scenario may use (README, "Scenario files").
 TEMPERATURE_UNITS = ("K", "degC", "degF")
+
+#: Words of the solvers' messages that have another human name: one name for each quantity (issue 15, item 6).
+_HUMAN_WORDS = (("release temperature", "launch temperature"), ("minimum fuel", "least propane"))
 
 _PRETTY = (("degC", "°C"), ("degF", "°F"), ("deg", "°"), ("^2", "²"), ("^3", "³"), ("*", "·"))
 
@@ -125,3 +128,16 @@ def from_kelvin(values, unit: str):
     if unit == "degF":
         return (values - ZERO_CELSIUS) * 1.8 + 32.0
     raise ValueError(f"expected a temperature unit, one of {', '.join(TEMPERATURE_UNITS)}, got {unit!r}")
+
+
+def human_text(text: str, symbols: bool = False) -> str:
+    """A message in the human names ("release temperature" -> "launch temperature"); ``symbols``: "degC" -> "°C".
+
+    The solvers' messages (summary.json's ``message``) are kept as written; the
+    console, the figures and the launch card show them through this.
+    """
+    for word, name in _HUMAN_WORDS:
+        text = text.replace(word, name)
+    if symbols:
+        text = text.replace("degC", "°C").replace("degF", "°F")
+    return text
