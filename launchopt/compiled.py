@@ -30,10 +30,10 @@ import numpy as np
 __all__ = ["compiled", "jit_enabled", "jit_setting", "compiler_available", "cache_directory", "evaluate"]
 
 _NOTICED: set[str] = set()
-#: Optimisation flags. -O3 ran the RK4 grid 12 % faster than -O2 with bit-identical results.
-#: -ffp-contract=off: no fused multiply-adds (GCC fuses them by default where the CPU has them,
-#: e.g. aarch64), so that the compiled results equal the interpreted ones bit for bit; no
-#: -march=native or -ffast-math for the same reason.
+#: Optimisation flags (-O3 rather than -O2: BENCHMARKS.md). -ffp-contract=off: no fused
+#: multiply-adds (GCC fuses them by default where the CPU has them, e.g. aarch64), so that the
+#: compiled results are the interpreted ones' operations in the same order; no -march=native or
+#: -ffast-math for the same reason.
 _FLAGS = ("-O3", "-ffp-contract=off")
 
 
@@ -122,10 +122,9 @@ def evaluate(function: ca.Function, *args) -> list[np.ndarray]:
     """Numeric call of a dense ``function`` with numpy in and out, without DM conversions.
 
     ``function(*args)`` returns DMs, and turning a DM into numpy goes through a
-    Python list of its elements (about 0.1 us an entry: 0.3 ms for 600 samples
-    of 6 states). This evaluates through ``Function.buffer`` into numpy arrays
-    instead; the arithmetic is the same call, so the results are bit for bit
-    those of ``function(*args)`` (tests/test_compiled.py).
+    Python list of its elements. This evaluates through ``Function.buffer``
+    into numpy arrays instead; the arithmetic is the same call, so the results
+    are exactly those of ``function(*args)`` (tests/test_compiled.py).
 
     Parameters
     ----------

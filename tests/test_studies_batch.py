@@ -21,7 +21,7 @@ KNOT = 1852.0 / 3600.0  # [m/s]
 # invalid point (no inert mass).
 WIND = np.repeat([0.0, 6.0, 11.0, 16.0], 4) * KNOT
 MASS = np.tile([760.0, 820.0, 880.0, 0.0], 4)
-RELATIVE = 1e-9  # the batch is the same arithmetic as simulate(method="rk4"): equal to 1e-9 relative (in fact bit for bit)
+RELATIVE = 1e-9  # the batch is the same arithmetic as simulate(method="rk4"): equal to 1e-9 relative
 _SKIP = {"status", "message", "success"}
 
 
@@ -188,7 +188,7 @@ def test_initial_state_of_many_winds_equals_one_by_one(case_u):
 def test_simulate_many_against_cvodes_within_the_stated_error(case_u):
     """RK4 at the scenario's 0.1 s step against cvodes (rtol = atol = 1e-9).
 
-    Measured: the flight up to the first touchdown agrees to about 1e-6 (height, time, distance
+    The flight up to the first touchdown agrees to about 1e-6 (height, time, distance
     and, with after_contact: stop, the touchdown speed). After a touchdown with after_contact:
     continue the fixed step crosses the stiff penalty ground model and differs more (0.17 m/s in
     the touchdown speed, decimetres in the bounce), so only the first contact is compared there.

@@ -263,7 +263,7 @@ class _Plan:
         self.free = build_model(model_options(base))
         # Parameters 0 in the base whose rules read no changed section are 0 at every point (case U:
         # the distortion coefficients, the unused heat-loss and burner entries, the wind's height offset):
-        # folded into the grid as constants, the same result bit for bit.
+        # folded into the grid as constants: the same result (tests/test_compiled.py).
         self.base_p = self.free.parameters(base)
         self.recomputed = recomputed_entries(self.free, base, changed)
         self.zeros = tuple(j for j in range(self.base_p.size) if self.base_p[j] == 0.0 and j not in self.recomputed)

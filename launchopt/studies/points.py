@@ -76,8 +76,8 @@ class Points:
     A point builds only its changed sections (``balloon`` for C_L, C_Dx and
     C_vm), then runs Scenario's own cross-section checks on a view of the
     base with those sections, and only when the checks read one of them
-    (they read neither balloon nor thermal nor ground): measured 6 instead of
-    18 us a point for three balloon fields.
+    (they read neither balloon nor thermal nor ground). Why a view and not a
+    Scenario built with ``dataclasses.replace``: BENCHMARKS.md.
     """
 
     def __init__(self, base: Scenario, keys):
