@@ -23,6 +23,7 @@ never stricter.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any, Mapping
 
 from .schema import BURN_SCHEMA, REQUIRED_SECTIONS, SCHEMA, Key
@@ -72,12 +73,21 @@ DEFINITIONS = {
 }
 
 
+def choices(words, description: str = "") -> dict[str, Any]:
+    """One of ``words``, in any case (the reader lowers a choice): the enum for completion, a pattern for the rest."""
+    caseless = "|".join("".join(f"[{c.lower()}{c.upper()}]" if c.isalpha() else re.escape(c) for c in word) for word in words)
+    out: dict[str, Any] = {"anyOf": [{"enum": list(words)}, {"type": "string", "pattern": rf"^\s*(?:{caseless})\s*$"}]}
+    if description:
+        out["description"] = description
+    return out
+
+
 def quantity(unit: str, spec=None, words: tuple[str, ...] = (), doc: str = "") -> dict[str, Any]:
     """A number in ``unit``: a plain SI number (within the declared range, if any), a string with a unit, or one of ``words``."""
     text = "quantity_text" if unit else "number_text"
     alternatives: list[dict[str, Any]] = [{"type": "number", **_range(spec)}, {"$ref": f"#/$defs/{text}"}]
     if words:
-        alternatives.append({"enum": list(words)})
+        alternatives.append(choices(words))
     out: dict[str, Any] = {"anyOf": alternatives}
     description = _describe(doc, unit, spec)
     if description:
@@ -96,7 +106,7 @@ def key_schema(key: Key) -> dict[str, Any]:
     if key.boolean:
         return {"type": "boolean", **({"description": doc} if doc else {})}
     if key.choices:
-        return {"enum": list(key.choices), "description": doc or f"One of {', '.join(key.choices)}."}
+        return choices(key.choices, doc or f"One of {', '.join(key.choices)}.")
     if key.integer:
         return {"type": "integer", **_range(spec), "description": doc + (f" Range {spec.interval}." if spec is not None else "")}
     return quantity(key.unit, spec, key.words, doc)
@@ -125,7 +135,7 @@ def _wind(keys: Mapping[str, Key]) -> dict[str, Any]:
     rules = []
     for profile in keys["profile"].choices:
         others = {name: False for name, profiles in users.items() if profile not in profiles}
-        condition: dict[str, Any] = {"properties": {"profile": {"const": profile}}}
+        condition: dict[str, Any] = {"properties": {"profile": choices((profile,))}}
         if profile != DEFAULT_PROFILE:  # without ``profile:`` the condition holds vacuously: the default's rule
             condition["required"] = ["profile"]
         if others:
@@ -140,7 +150,7 @@ def _site(keys: Mapping[str, Key]) -> dict[str, Any]:
 
 def _simulation(keys: Mapping[str, Key]) -> dict[str, Any]:
     """max_duration and tail only with ``duration: auto``."""
-    auto = {"properties": {"duration": {"const": "auto"}}, "required": ["duration"]}
+    auto = {"properties": {"duration": choices(("auto",))}, "required": ["duration"]}
     return {**section(keys), "if": auto, "else": {"properties": {"max_duration": False, "tail": False}}}
 
 
@@ -250,7 +260,7 @@ def _grid_values(key) -> dict[str, Any]:
     kind = key.kind.value
     if kind == "number":
         return {"$ref": "#/$defs/study_quantity_grid"}
-    one = {"choice": {"enum": list(key.choices)}, "integer": {"type": "integer"}, "boolean": {"type": "boolean"}}[kind]
+    one = {"choice": choices(key.choices), "integer": {"type": "integer"}, "boolean": {"type": "boolean"}}[kind]
     return {"type": "array", "items": one, "minItems": 1}
 
 
@@ -273,7 +283,7 @@ def _task_options(tasks) -> list[dict[str, Any]]:
     rules = []
     for name, spec in tasks.items():
         options = {
-            key: {"enum": list(option.choices)} if option.choices else quantity(option.unit)
+            key: choices(option.choices) if option.choices else quantity(option.unit)
             for key, option in spec.options.items()
         }
         task = {"properties": {"task": {"const": name}}}

@@ -126,6 +126,8 @@ ACCEPTED = {
     "words": (("simulation",), {"duration": "auto", "max_duration": "300 s", "tail": "5 s"}),
     "dimensionless as text": (("balloon", "lift_coefficient"), "0.25"),
     "unit without a space": (("wind", "speed"), "11kn"),
+    "a choice in capitals": (("simulation", "method"), "RK4"),
+    "auto in capitals": (("simulation",), {"duration": "Auto", "max_duration": "300 s"}),
     "a shelter's keys": (("wind",), {"profile": "shelter", "speed": "12 kn", "shelter_height": "8 m", "sheltered_speed": "1 kn"}),
     "altitude instead of pressure": (("site",), {"pressure_altitude": "540 m"}),
     "a study's options": (("study",), {"task": "simulate", "options": {"method": "rk4", "step": "0.05 s"},
