@@ -65,7 +65,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, when the run completes")
     parser.add_argument("--chunk-size", type=int, metavar="N", help="points per work unit (default: about 4 per worker, at most 64)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar and nothing printed on success")
+    parser.add_argument("--quiet", action="store_true", help="no progress (a bar on a terminal, a line every 10 %% or 30 s in a log) and nothing printed on success")
     return parser
 
 

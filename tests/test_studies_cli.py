@@ -1,4 +1,4 @@
-"""``launchopt study``: the example studies run (reduced), exit codes, progress bar, one-line errors."""
+"""``launchopt study``: the example studies run (reduced), exit codes, progress (bar or log lines), one-line errors."""
 
 from __future__ import annotations
 
@@ -41,7 +41,10 @@ def test_example_studies_run_reduced(name, tmp_path, capsys):
     out = tmp_path / "out"
     assert cli_study.run(_parse(["study", str(_reduced(name, tmp_path)), "--out", str(out), "--workers", "1"])) == 0
     printed = capsys.readouterr()
-    assert "succeeded, 0 failed" in printed.out and printed.err == ""  # no progress bar when stderr is not a terminal
+    assert "succeeded, 0 failed" in printed.out
+    lines = printed.err.splitlines()  # stderr is not a terminal: progress lines, no bar
+    assert lines and all(line.startswith("launchopt study: ") for line in lines) and "\r" not in printed.err
+    assert "(100 %), 0 failed, " in lines[-1] and lines[-1].endswith("done")
     record = json.loads((out / "study.json").read_text())
     assert record["status"] == "complete" and record["figures"]
     for figure in record["figures"]:
@@ -101,6 +104,7 @@ def test_progress_bar_shows_count_and_eta_when_asked(case_u_path, tmp_path, caps
     run_study(study, tmp_path / "out", workers=1, chunk_size=1, progress=True, figures=False)
     err = capsys.readouterr().err
     assert "3/3" in err and ("pt/s" in err or "s/pt" in err) and "<" in err  # count, rate, elapsed<remaining (ETA)
+    assert "0 failed" in err and study.name in err  # failures, and the whole name (it was cut at 30 characters)
     run_study(study, tmp_path / "quiet", workers=1, progress=False, figures=False)
     assert capsys.readouterr().err == ""
 

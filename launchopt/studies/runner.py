@@ -26,7 +26,6 @@ import itertools
 import math
 import os
 import shutil
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from typing import Any
 
 from ..output import MARKER_NAME, OutputExistsError, check_replaceable, hold_directory, read_marker, replace_directory, staging_path, write_marker
 from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, available_cpus
+from .progress import Progress
 from .quantity import EventEstimate, estimate_event
 from .results import (
     RESULTS_NAME,
@@ -104,29 +104,6 @@ def chunk_sizes(points: int, workers: int, chunk_size: int | None = None) -> lis
         sizes.append(size)
         left -= size
     return sizes
-
-
-class _Progress:
-    """tqdm progress bar with ETA on stderr; silent when disabled or tqdm is not installed."""
-
-    def __init__(self, total: int, initial: int, enabled: bool | None, description: str):
-        if enabled is None:
-            enabled = sys.stderr.isatty()
-        self._bar = None
-        if enabled and total > 0:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                return
-            self._bar = tqdm(total=total, initial=initial, unit="pt", desc=description, file=sys.stderr, dynamic_ncols=True)
-
-    def update(self, count: int) -> None:
-        if self._bar is not None:
-            self._bar.update(count)
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
 
 
 def _now() -> str:
@@ -251,7 +228,8 @@ def run_study(
     chunk_size : int, optional
         Points per chunk (default :func:`default_chunk_size`).
     progress : bool, optional
-        Progress bar on stderr; default: only when stderr is a terminal.
+        Progress on stderr (:mod:`launchopt.studies.progress`): True a bar, False
+        nothing; default: a bar on a terminal, else a line every 10 % or 30 s.
     flush_seconds : float
         Least time between two writes of results.csv while running; 0 writes
         after every chunk. [s]
@@ -322,7 +300,7 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
 
     write_study_json(work / STUDY_NAME, record)  # first the record, so a results file always has one
     save("running")
-    bar = _Progress(len(study), reused, progress, study.name[:30])
+    bar = Progress(len(study), reused, progress, study.name, failed=sum(row.get("success") != "True" for row in rows.values()))
     last_write = time.monotonic()
     stream = chosen.results(jobs)
     try:
@@ -330,7 +308,7 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
             for result in results:
                 rows[result.index] = result.row
                 point_seconds += result.seconds
-            bar.update(len(results))
+            bar.update(len(results), failed=sum(result.row.get("success") != "True" for result in results))
             if time.monotonic() - last_write >= flush_seconds:
                 write_results(work / RESULTS_NAME, rows, input_keys)
                 last_write = time.monotonic()
