@@ -218,7 +218,7 @@ def plot_sweep(study: Study, rows: Sequence[Mapping[str, str]], output: str, ax:
         ax.plot(x[order], y[order], marker=".", color=color, label=label)  # NaN: the line breaks there
         failed = order[classes[order] != ""]
         if failed.size:
-            band.append((name or "all", color, x[failed], classes[failed]))
+            band.append((name or "no value", color, x[failed], classes[failed]))
     if contact.any():
         ax.plot(x[contact], y[contact], "v", color="tab:red", markersize=6, linestyle="none", label="ground contact")
     finite = y[np.isfinite(y)]
@@ -365,7 +365,7 @@ def plot_inputs(study: Study, rows: Sequence[Mapping[str, str]], output: str, fi
         x, xlabel = _axis(study, key, numeric_column(rows, key.path))
         ax.plot(x[~happened], shown[~happened], ".", color="tab:blue", markersize=3, label=f"no {label}")
         ax.plot(x[happened], shown[happened], ".", color="tab:red", markersize=4, label=label)
-        _band(ax, [("", "0.5", x[failed], classes[failed])] if failed.any() else [], float(finite.min()), float(finite.max()))
+        _band(ax, [("no value", "0.4", x[failed], classes[failed])] if failed.any() else [], float(finite.min()), float(finite.max()))
         ax.set_xlabel(xlabel)
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel(ylabel)
