@@ -1,7 +1,7 @@
 """``launchopt.optimize(scenario)``: run the scenario's ``optimize:`` task.
 
 A thin dispatcher from the scenario's :class:`~launchopt.settings.OptimizeSettings`
-to the tasks of :mod:`launchopt.ocp`; every task returns an
+to the task registry :data:`launchopt.ocp.TASKS`; every task returns an
 :class:`~launchopt.ocp.OptimizationResult` (``success`` only when Ipopt
 converged and the re-simulation clears every constraint).
 """
@@ -13,7 +13,7 @@ import dataclasses
 from .errors import ParameterError, ScenarioError
 from .params import Scenario
 from .params import require_scenario
-from .settings import AUTO, OptimizeSettings, OptimizeTask
+from .settings import AUTO, OptimizeSettings, Task
 
 __all__ = ["optimize"]
 
@@ -59,15 +59,15 @@ def _with_horizon(scenario: Scenario, settings: OptimizeSettings) -> Scenario:
     return dataclasses.replace(scenario, simulation=simulation, burners=burners)
 
 
-def optimize(scenario: Scenario, task: OptimizeTask | str | None = None):
+def optimize(scenario: Scenario, task: Task | str | None = None):
     """Solve the scenario's optimisation task and verify it by re-simulation.
 
     Parameters
     ----------
     scenario : Scenario
         With ``obstacles:`` and an ``optimize:`` block (defaults apply without one).
-    task : {"min_launch_temperature", "min_fuel"}, optional
-        Overrides ``optimize.task``.
+    task : Task or str, optional
+        Overrides ``optimize.task`` (a :class:`~launchopt.settings.Task` or its value).
 
     Returns
     -------
@@ -84,22 +84,11 @@ def optimize(scenario: Scenario, task: OptimizeTask | str | None = None):
     settings = scenario.optimize or OptimizeSettings()
     if task is not None:
         try:
-            task = OptimizeTask(task)
+            task = Task(task)
         except ValueError:
-            raise ScenarioError(f"expected one of {', '.join(t.value for t in OptimizeTask)}, got {task!r}", scenario.source, "optimize.task") from None
+            raise ScenarioError(f"expected one of {', '.join(t.value for t in Task)}, got {task!r}", scenario.source, "optimize.task") from None
         settings = dataclasses.replace(settings, task=task)
-    flight = _with_horizon(scenario, settings)
-    common = {
-        "max_envelope_temperature": settings.max_envelope_temperature,
-        "intervals": settings.intervals,
-        "reaction_delay": settings.reaction_delay,
-        "min_final_height": settings.final_height_min,
-        "min_final_climb_rate": settings.final_vertical_speed_min,
-        "min_burn": settings.min_burn,
-    }
     try:
-        if settings.task is OptimizeTask.MIN_LAUNCH_TEMPERATURE:
-            return ocp.min_launch_temperature(flight, flight.clearance, burners_allowed=settings.burners_allowed, **common)
-        return ocp.min_fuel(flight, flight.clearance, **common)
+        return ocp.run_task(_with_horizon(scenario, settings), settings)
     except ParameterError as exc:  # a task-specific requirement on the scenario (e.g. burners for min_fuel)
         raise ScenarioError(exc.message, scenario.source, _KEYS.get(exc.field, exc.field)) from None

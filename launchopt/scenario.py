@@ -203,9 +203,43 @@ def _auto_duration(values: dict[str, Any], source: str | None) -> dict[str, Any]
 
 
 def _obstacles(raw: Any, source: str | None) -> tuple[Obstacle, ...]:
-    # width defaults to 0: a line (powerline, hedge) unless a width is given
+    """Each entry checked against its type's keys (``type:``, default block) and built by its class.
+
+    The types and their keys are declared in :mod:`launchopt.obstacles` (OBSTACLE_TYPES); a list
+    of numbers (a terrain's ``distances``) is converted entry by entry in its declared unit.
+    """
+    from .obstacles import DEFAULT_TYPE, OBSTACLE_TYPES
+    from .schema import Key
+
     example = "{name: powerline, distance: 150 m, width: 0 m, height: 12 m}"
-    return _blocks(raw, OBSTACLE_SCHEMA, "obstacles", example, Obstacle, source, defaults={"width": 0.0})
+    if not isinstance(raw, list):
+        raise ScenarioError(f"expected a list such as [{example}], got {brief(raw)}", source, "obstacles")
+    obstacles = []
+    for index, item in enumerate(raw):
+        where = f"obstacles[{index}]"
+        if not isinstance(item, dict):
+            raise ScenarioError(f"expected a mapping such as {example}, got {brief(item)}", source, where)
+        kind = item.get("type", DEFAULT_TYPE)
+        if not isinstance(kind, str) or kind not in OBSTACLE_TYPES:
+            raise ScenarioError(f"expected one of {', '.join(OBSTACLE_TYPES)}, got {brief(kind)}", source, f"{where}.type")
+        cls, schema = OBSTACLE_TYPES[kind], OBSTACLE_SCHEMA[kind]
+        check_keys(item, schema, f"{where}.", source)
+        values = {}
+        for key, value in item.items():
+            if key == "type":
+                continue
+            if not cls.KEYS[key].many:
+                values[key] = _convert(schema[key], value, source, f"{where}.{key}")
+                continue
+            if not isinstance(value, list):
+                raise ScenarioError(f"expected a list of numbers such as [0 m, 40 m, 120 m], got {brief(value)}", source, f"{where}.{key}")
+            unit = Key(unit=cls.KEYS[key].unit)
+            values[key] = tuple(_convert(unit, entry, source, f"{where}.{key}[{i}]") for i, entry in enumerate(value))
+        try:
+            obstacles.append(cls.from_values(values))
+        except ParameterError as exc:
+            raise ScenarioError(exc.message, source, f"{where}.{exc.field}") from None
+    return tuple(obstacles)
 
 
 def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:

@@ -99,7 +99,23 @@ def _schema() -> dict[str, Any]:
 
 BURN_SCHEMA = section_keys(Burn)
 SCHEMA: dict[str, Any] = _schema()
-OBSTACLE_SCHEMA = {"name": Key(text=True, required=True), "distance": _q("m", True), "width": _q("m"), "height": _q("m", True)}
+
+
+def _obstacle_keys() -> dict[str, dict[str, Key]]:
+    """Each obstacle type's keys, from its declaration (:data:`launchopt.obstacles.OBSTACLE_TYPES`); a list is structured."""
+    from .obstacles import OBSTACLE_TYPES
+
+    def key(spec) -> Key:
+        if spec.unit is None:
+            return Key(text=True, required=spec.required)
+        return Key(unit=None if spec.many else spec.unit, required=spec.required)
+
+    return {name: {"type": Key(choices=tuple(OBSTACLE_TYPES)), **{k: key(spec) for k, spec in cls.KEYS.items()}}
+            for name, cls in OBSTACLE_TYPES.items()}
+
+
+#: Obstacle type -> its keys (``type`` chooses the type; without it, block).
+OBSTACLE_SCHEMA = _obstacle_keys()
 SCHEMA["obstacles"] = Key(unit=None)
 SCHEMA["optimize"] = {
     "task": Key(choices=tuple(t.value for t in OptimizeTask), enum=OptimizeTask),

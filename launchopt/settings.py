@@ -8,17 +8,37 @@ from enum import Enum
 from .checks import check_range
 from .errors import ParameterError
 
-__all__ = ["OptimizeTask", "OptimizeSettings", "AUTO"]
+__all__ = ["Task", "OptimizeTask", "OptimizeSettings", "AUTO"]
 
 #: ``optimize.horizon: auto``: the flight lasts until the last obstacle is passed (plus ``tail``).
 AUTO = "auto"
 
 
-class OptimizeTask(str, Enum):
-    """What :func:`launchopt.optimize` answers."""
+class Task(str, Enum):
+    """What :func:`launchopt.optimize` answers: the one list of optimisation tasks.
 
-    MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"  #: least release temperature that clears everything
-    MIN_FUEL = "min_fuel"  #: least propane after release that clears everything
+    The ``optimize.task`` setting, the results' ``task``, the study tasks
+    beside ``simulate`` and the choices of ``launchopt optimize --task`` are
+    these members. Each one's specification is in :data:`launchopt.ocp.tasks.TASKS`:
+    a new task is a member here and its entry there.
+    """
+
+    MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"
+    MIN_FUEL = "min_fuel"
+
+    @property
+    def description(self) -> str:
+        """What it answers, in one line (help texts)."""
+        return _DESCRIPTIONS[self]
+
+
+_DESCRIPTIONS = {
+    Task.MIN_LAUNCH_TEMPERATURE: "least release temperature that clears the ground and obstacles",
+    Task.MIN_FUEL: "least propane burnt by a burner schedule that clears everything",
+}
+
+#: The name :mod:`launchopt.schema` and :mod:`launchopt.scenario` import (the same enum).
+OptimizeTask = Task
 
 
 def _number(name: str, value, low: float, high: float, unit: str) -> None:
@@ -29,7 +49,7 @@ def _number(name: str, value, low: float, high: float, unit: str) -> None:
 class OptimizeSettings:
     """The ``optimize:`` block: task, horizon, discretisation and requirements."""
 
-    task: OptimizeTask = OptimizeTask.MIN_LAUNCH_TEMPERATURE
+    task: Task = Task.MIN_LAUNCH_TEMPERATURE
     #: A number: a fixed horizon [s]. ``"auto"``: until the last obstacle is passed, plus ``tail``, at most
     #: ``max_horizon``. None (not given): auto when there are obstacles, else the simulation duration.
     horizon: float | str | None = None
@@ -46,8 +66,8 @@ class OptimizeSettings:
     max_horizon: float = 600.0  #: auto horizon: the longest flight; an obstacle not passed by then is not reached. [s]
 
     def __post_init__(self):
-        if not isinstance(self.task, OptimizeTask):
-            raise ParameterError("task", f"expected one of {', '.join(t.value for t in OptimizeTask)}, got {self.task!r}")
+        if not isinstance(self.task, Task):
+            raise ParameterError("task", f"expected one of {', '.join(t.value for t in Task)}, got {self.task!r}")
         if isinstance(self.horizon, str):
             if self.horizon != AUTO:
                 raise ParameterError("horizon", f"expected a time or auto, got {self.horizon!r}")

@@ -114,18 +114,18 @@ def test_wide_obstacle_span_is_verified(case_u):
 
 
 def test_obstacles_beyond_reach(case_u):
-    # x(60 s) is about 247 m: a powerline at 1 km is never reached (no phase, reported as such);
-    # a 500-m-wide wood from 200 m is entered but not left, so its span phase runs to the horizon.
-    # An obstacle never reached within the horizon is not shown to be cleared: not a success.
+    # x(60 s) is about 247 m: a powerline at 1 km is never reached (no phase, reported as such).
+    # An obstacle never reached within the horizon is not shown to be cleared: not a success but
+    # not_reached (since 902490f, over a fixed horizon too), with the ground-only answer.
     far = ClearanceRequirement((Obstacle("far line", 1000.0, 0.0, 50.0),), margin=2.0)
     result = min_launch_temperature(case_u, far, intervals=40)
-    assert not result.success and result.intervals == (40,)
-    assert "far line" in result.message and "not reached within the horizon" in result.message
+    assert not result.success and result.status is OptimizationStatus.NOT_REACHED and result.intervals == (40,)
+    assert "far line" in result.message and "not reached within 60 s" in result.message
     assert result.summary()["obstacles"][0]["achieved_m"] is None
+    # Entered but not left by the horizon is not passed either: not_reached, naming its far edge.
     wood = ClearanceRequirement((Obstacle("wood", 200.0, 500.0, 10.0),), margin=2.0)
     result = min_launch_temperature(case_u, wood, intervals=40)
-    assert result.success and len(result.intervals) == 2, result.message
-    assert result.verification.check("wood").achieved == pytest.approx(12.0, abs=0.01)  # active over its span
+    assert result.status is OptimizationStatus.NOT_REACHED and "wood (ending at 700 m)" in result.message
 
 
 @pytest.mark.parametrize(

@@ -7,13 +7,16 @@ Layout (imports flow downwards):
 ``flight``       the model integrated without a ground (initial guess, verification)
 ``verify``       re-simulation with :func:`launchopt.simulate` and constraint checks
 ``phases``       phases between obstacle edges (free crossing times) and fixed times (reaction delay)
-``launch``       the launch as a multi-phase collocation NLP over those phases
+``launch``       the launch as a multi-phase collocation NLP over those phases (one flight or several)
+``values``       its numbers: parameters, scaling, bounds and guess of each flight
 ``schedule``     burner fraction q(t) held per interval, its re-simulation, the hottest flight allowed
 ``plan``         pilot burn plans of whole burners from a q(t), re-simulated
 ``result``       :class:`OptimizationResult` and its statuses
 ``solution``     from a solved NLP to a result's trajectory and schedule
-``fuel``         :func:`min_fuel` and the burner NLP both tasks share
-``tasks``        :func:`min_launch_temperature` (burners as decisions too when allowed)
+``spec``         a task as a :class:`Specification`: objective, free initial states, controls, constraints, diagnosis flight
+``driver``       :func:`solve`, the one driver of every task: guess, phases, build, solve, verify, diagnose, result
+``fuel``         :func:`min_fuel` and the burner inputs both burner tasks check
+``tasks``        :func:`min_launch_temperature` (burners as decisions too when allowed) and :data:`TASKS`, every task by its Task
 
 Example::
 
@@ -29,13 +32,15 @@ Example::
 """
 
 from .collocation import CollocationMethod, CollocationScheme, collocation_defects, collocation_scheme, interval_times
-from .fuel import DEFAULT_FUEL_WEIGHT, min_fuel
-from .launch import DEFAULT_IPOPT_OPTIONS
+from .driver import solve
+from .fuel import DEFAULT_FUEL_WEIGHT, fuel_task, min_fuel
+from .launch import DEFAULT_IPOPT_OPTIONS, FINAL_FUEL, RELEASE_TEMPERATURE, Objective
 from .nlp import IPOPT_LINEAR_SOLVER, IPOPT_QUIET, BuiltNlp, NlpBuilder, NlpSolution
 from .plan import DEFAULT_MIN_BURN, PilotPlan, pilot_burns
 from .result import CollocationTrajectory, OptimizationResult, OptimizationStatus, Task, status_from_ipopt
 from .schedule import BurnerSchedule, hottest_schedule, simulate_schedule, verify_schedule
-from .tasks import DEFAULT_SMOOTH_ABS, min_launch_temperature
+from .spec import Constraints, Controls, Diagnosis, Flight, SolveOptions, Specification, Words
+from .tasks import DEFAULT_SMOOTH_ABS, TASKS, min_launch_temperature, release_temperature_task, run_task
 from .verify import (
     CLIMB_RATE_TOLERANCE,
     HEIGHT_TOLERANCE,
@@ -48,6 +53,21 @@ from .verify import (
 )
 
 __all__ = [
+    "Constraints",
+    "Controls",
+    "Diagnosis",
+    "FINAL_FUEL",
+    "Flight",
+    "Objective",
+    "RELEASE_TEMPERATURE",
+    "SolveOptions",
+    "Specification",
+    "TASKS",
+    "Words",
+    "fuel_task",
+    "release_temperature_task",
+    "run_task",
+    "solve",
     "BuiltNlp",
     "BurnerSchedule",
     "CLIMB_RATE_TOLERANCE",

@@ -33,7 +33,7 @@ from ..integrate import passing_end
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario
 
-__all__ = ["Span", "flight_span", "cut_guess", "flight_intervals", "not_reached_message", "ground_only", "flight_end_words"]
+__all__ = ["Span", "flight_span", "cut_guess", "flight_intervals", "not_reached_message", "ground_only", "flight_end_words", "planned_flight"]
 
 _MAX_INTERVALS = 2000
 _INTERVALS_PER = 60.0  #: [s] with an auto flight, ``intervals`` counts per this much flight
@@ -105,3 +105,12 @@ def ground_only(scenario: Scenario, span: Span) -> Scenario:
     simulation = replace(scenario.simulation, auto=False, duration=span.duration, tail=0.0,
                          step=min(scenario.simulation.step, span.duration))
     return replace(scenario, obstacles=(), simulation=simulation)
+
+
+def planned_flight(scenario: Scenario, clearance: ClearanceRequirement) -> Scenario:
+    """The scenario a task flies: an auto flight ends at the last of the obstacles planned for (none: the longest flight)."""
+    if not scenario.simulation.auto:
+        return scenario
+    if clearance.obstacles:
+        return replace(scenario, obstacles=clearance.obstacles)
+    return ground_only(scenario, flight_span(scenario, clearance))

@@ -2,19 +2,23 @@
 
 Obstacle spans
 --------------
-The downwind distance x is a state, so "z >= h + margin while x is over the
+The downwind distance x is a state, so "z >= h(x) + margin while x is over the
 span" is a constraint on an unknown stretch of time. We make that stretch
-exact: every obstacle edge the flight reaches is a *phase boundary* whose
-time is free, and the boundary node's x is pinned to the edge's distance
-(a line obstacle has one boundary, a wide one two). Then
+exact: every edge of an obstacle (:meth:`~launchopt.obstacles.ClearanceObstacle.edges`:
+a line's one, a block's two, every breakpoint of a terrain) that the flight
+reaches is a *phase boundary* whose time is free, and the boundary node's x is
+pinned to the edge's distance. Then
 
-- a line obstacle is the lower bound z >= h + margin on one node, and
-- a wide obstacle is the lower bound z >= h + margin on every node and
-  collocation point of the phase between its two edges,
+- each edge is the lower bound z >= its required height on one node, and
+- between two edges the obstacle's requirement is linear in x
+  (:meth:`~launchopt.obstacles.ClearanceObstacle.bounds`: z >= a + b x), and it holds
+  on every node and collocation point of the phase between them: a plain bound
+  on z when b = 0, a linear constraint z - b x >= a otherwise
+  (:func:`launchopt.ocp.launch.launch_nlp`),
 
 and the phase durations sum to the horizon. Every obstacle constraint is a
-plain variable bound (so Ipopt never linearises an indicator, and changing a
-distance or a height changes numbers, not the built solver). This assumes x
+variable bound or a linear constraint (so Ipopt never linearises an indicator,
+and changing a distance or a height changes numbers, not the built solver). This assumes x
 increases with time, which holds for a balloon released from rest or moving
 downwind (v_x = w - u > 0 after release); the verification re-simulates and
 checks the spans on the integrator's samples whatever x does.
@@ -50,7 +54,7 @@ from enum import Enum
 import numpy as np
 
 from ..errors import ParameterError
-from ..obstacles import ClearanceRequirement
+from ..obstacles import Bound, ClearanceRequirement
 
 __all__ = ["MIN_PHASE_DURATION", "Edge", "Boundary", "PhasePlan", "plan_phases"]
 
@@ -62,6 +66,7 @@ class Edge(str, Enum):
 
     LINE = "line"  #: the single crossing of a zero-width obstacle
     NEAR = "near"  #: entering a wide obstacle's span
+    BREAK = "break"  #: inside a span, where its requirement changes slope (a terrain's breakpoint)
     FAR = "far"  #: leaving it
     TIME = "time"  #: not an edge: a boundary at a fixed time (the burners' reaction delay)
 
@@ -74,8 +79,9 @@ class Boundary:
     obstacle: int | None  #: index into ClearanceRequirement.obstacles (None for a fixed time)
     edge: Edge
     distance: float  #: [m]
-    required_height: float  #: height + margin of the obstacle (0 for a fixed time) [m]
+    required_height: float  #: the obstacle's requirement at this edge, margin included (0 for a fixed time) [m]
     guess_time: float  #: crossing time along the initial guess; the time itself for Edge.TIME [s]
+    bound_after: Bound | None = None  #: the obstacle's requirement from this edge to its next one (None after the last)
 
     @property
     def fixed_time(self) -> bool:
@@ -87,12 +93,13 @@ class PhasePlan:
     """Phases between the reached obstacle edges, and the intervals of each.
 
     Phase k runs from boundary k - 1 (or release) to boundary k (or the
-    horizon); ``span[k]`` is the obstacle it flies over, if any.
+    horizon); ``bounds[k]`` is the requirement over it, z >= a + b x, when it
+    flies over an obstacle's span.
     """
 
     boundaries: tuple[Boundary, ...]
     intervals: tuple[int, ...]
-    span: tuple[int | None, ...]
+    bounds: tuple[Bound | None, ...]
 
     @property
     def n_intervals(self) -> int:
@@ -111,6 +118,11 @@ class PhasePlan:
     def fixed_boundaries(self) -> tuple[int, ...]:
         """Indices of the boundaries at a fixed time."""
         return tuple(k for k, b in enumerate(self.boundaries) if b.fixed_time)
+
+    @property
+    def sloped_phases(self) -> tuple[int, ...]:
+        """Indices of the phases whose requirement is sloped (a linear constraint of z and x)."""
+        return tuple(k for k, b in enumerate(self.bounds) if b is not None and not b.flat)
 
 
 #: Intervals are shared out among the phases in steps of n_intervals // INTERVAL_QUANTA (at least
@@ -154,6 +166,21 @@ def _share_intervals(durations: np.ndarray, n_intervals: int, min_intervals: int
     return counts
 
 
+def _edge_boundaries(clearance: ClearanceRequirement, t: np.ndarray, x: np.ndarray) -> list[Boundary]:
+    """A boundary at every obstacle edge the guess flight crosses, with the obstacle's requirement there and after it."""
+    boundaries = []
+    for index, obstacle in enumerate(clearance.obstacles):
+        edges, heights = obstacle.edges(), obstacle.edge_heights(clearance.margin)
+        after = obstacle.bounds(clearance.margin) + (None,)
+        kinds = [Edge.LINE] if len(edges) == 1 else [Edge.NEAR] + [Edge.BREAK] * (len(edges) - 2) + [Edge.FAR]
+        for edge, distance, required, bound in zip(kinds, edges, heights, after):
+            if x[-1] > distance:
+                k = int(np.argmax(x > distance))  # first sample beyond the edge (x[0] < distance is checked by the caller)
+                crossing = t[k - 1] + (t[k] - t[k - 1]) * (distance - x[k - 1]) / (x[k] - x[k - 1])
+                boundaries.append(Boundary(index, edge, float(distance), float(required), float(crossing), bound))
+    return boundaries
+
+
 def plan_phases(
     clearance: ClearanceRequirement, t: np.ndarray, x: np.ndarray, n_intervals: int, min_intervals: int = 2,
     fixed_times: tuple[float, ...] = (),
@@ -175,14 +202,7 @@ def plan_phases(
         Times in (0, horizon) that are phase boundaries too (Edge.TIME). [s]
     """
     horizon = float(t[-1])
-    boundaries = []
-    for index, (obstacle, required) in enumerate(zip(clearance.obstacles, clearance.required_heights())):
-        edges = [(Edge.LINE, obstacle.distance)] if obstacle.is_line else [(Edge.NEAR, obstacle.distance), (Edge.FAR, obstacle.far_edge)]
-        for edge, distance in edges:
-            if x[-1] > distance:
-                k = int(np.argmax(x > distance))  # first sample beyond the edge (x[0] < distance is checked by the caller)
-                crossing = t[k - 1] + (t[k] - t[k - 1]) * (distance - x[k - 1]) / (x[k] - x[k - 1])
-                boundaries.append(Boundary(index, edge, float(distance), float(required), float(crossing)))
+    boundaries = _edge_boundaries(clearance, t, x)
     for time_ in fixed_times:
         if not 0.0 < time_ < horizon:
             raise ParameterError("fixed_times", f"expected times in (0, {horizon:g}) s, got {time_:g} s")
@@ -194,11 +214,9 @@ def plan_phases(
     if n_intervals < min_intervals * n_phases:
         raise ParameterError("intervals", f"expected at least {min_intervals * n_phases} for {n_phases} phases, got {n_intervals}")
     counts = _share_intervals(durations, n_intervals, min_intervals)
-    span, inside = [None] * n_phases, None
-    for k, boundary in enumerate(boundaries):  # a fixed time inside a wide obstacle keeps the span
-        if boundary.edge is Edge.NEAR:
-            inside = boundary.obstacle
-        elif boundary.edge is Edge.FAR:
-            inside = None
-        span[k + 1] = inside
-    return PhasePlan(tuple(boundaries), tuple(int(c) for c in counts), tuple(span))
+    bounds, inside = [None] * n_phases, None
+    for k, boundary in enumerate(boundaries):  # a fixed time inside a span keeps its requirement
+        if not boundary.fixed_time:
+            inside = boundary.bound_after
+        bounds[k + 1] = inside
+    return PhasePlan(tuple(boundaries), tuple(int(c) for c in counts), tuple(bounds))

@@ -16,19 +16,13 @@ from typing import Any
 import numpy as np
 
 from ..obstacles import ClearanceRequirement
+from ..settings import Task
 from ..trajectory import Trajectory
 from .plan import PilotPlan
 from .schedule import BurnerSchedule
 from .verify import Verification
 
 __all__ = ["Task", "OptimizationStatus", "status_from_ipopt", "CollocationTrajectory", "OptimizationResult"]
-
-
-class Task(str, Enum):
-    """What is optimised."""
-
-    MIN_LAUNCH_TEMPERATURE = "min_launch_temperature"  #: least envelope temperature at release
-    MIN_FUEL = "min_fuel"  #: least propane after release (open-envelope heat balance, burners)
 
 
 class OptimizationStatus(str, Enum):
@@ -112,7 +106,7 @@ class OptimizationResult:
     Attributes
     ----------
     task : Task
-        What was optimised.
+        The task that was run.
     success : bool
         Ipopt converged and the verification passed.
     status : OptimizationStatus
@@ -155,6 +149,9 @@ class OptimizationResult:
         The optimum as on/off burns of whole burners, re-simulated.
     reaction_delay : float
         Burners off before this time. [s]
+    minimised : str
+        The state the task minimised (``"Tg"`` at release: the summary's
+        ``min_launch_temperature_K``; ``"fuel_mass"``).
     """
 
     task: Task
@@ -177,6 +174,7 @@ class OptimizationResult:
     schedule: BurnerSchedule | None = None
     pilot_plan: PilotPlan | None = None
     reaction_delay: float = 0.0
+    minimised: str = "Tg"
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -201,23 +199,13 @@ class OptimizationResult:
     def summary(self) -> dict[str, Any]:
         """The figures of the result as a JSON-ready dict (SI; keys carry units).
 
-        ``obstacles[i].achieved_m`` is the re-simulated least height over the
-        obstacle; for an unsuccessful solve it is the height reached at the
-        never-exceed temperature (the ``diagnosis`` flight). None: not reached
-        within the horizon.
+        ``obstacles[i]`` holds the obstacle's own figures
+        (:meth:`~launchopt.obstacles.ClearanceObstacle.summary`) and, at the
+        re-simulated flight's tightest point over it, ``required_m`` and
+        ``achieved_m`` (for a block: height + margin, and the least height over
+        the span); for an unsuccessful solve, those of the ``diagnosis`` flight
+        (the hottest allowed). ``achieved_m`` None: not reached.
         """
-        checks = self.verification if self.verification is not None else self.diagnosis
-        obstacles = []
-        for obstacle, required in zip(self.clearance.obstacles, self.clearance.required_heights()):
-            check = None if checks is None else checks.check(obstacle.name)
-            obstacles.append({
-                "name": obstacle.name,
-                "distance_m": obstacle.distance,
-                "width_m": obstacle.width,
-                "height_m": obstacle.height,
-                "required_m": required,
-                "achieved_m": None if check is None else _finite_or_none(check.achieved),
-            })
         verification = None
         if self.verification is not None:
             verification = {
@@ -234,7 +222,7 @@ class OptimizationResult:
             "message": self.message,
             "iterations": self.iterations,
             "solve_time_s": self.solve_time,
-            "min_launch_temperature_K": _finite_or_none(self.objective) if self.task is Task.MIN_LAUNCH_TEMPERATURE else None,
+            "min_launch_temperature_K": _finite_or_none(self.objective) if self.minimised == "Tg" else None,
             "max_envelope_temperature_K": self.max_envelope_temperature,
             "clearance_margin_m": self.clearance.margin,
             "intervals": sum(self.intervals),
@@ -255,5 +243,18 @@ class OptimizationResult:
                 "clears": self.diagnosis.clears,
                 "max_violation_m": _finite_or_none(self.diagnosis.max_violation),
             },
-            "obstacles": obstacles,
+            "obstacles": self._obstacle_rows(),
         }
+
+    def _obstacle_rows(self) -> list[dict[str, Any]]:
+        checks = self.verification if self.verification is not None else self.diagnosis
+        rows = []
+        for obstacle in self.clearance.obstacles:
+            check = None if checks is None else checks.check(obstacle.name)
+            rows.append({
+                "name": obstacle.name,
+                **obstacle.summary(),
+                "required_m": obstacle.required_height(self.clearance.margin) if check is None else check.required,
+                "achieved_m": None if check is None else _finite_or_none(check.achieved),
+            })
+        return rows

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario
-from .launch import LaunchNlp, PhasePlan
+from .launch import FlightNlp, PhasePlan
 from .result import CollocationTrajectory
 from .schedule import BurnerSchedule
 
@@ -50,7 +50,7 @@ def node_times(plan: PhasePlan, variables: Mapping[str, np.ndarray]) -> np.ndarr
     return np.concatenate([[0.0], np.cumsum(lengths)])
 
 
-def collocation_trajectory(problem: LaunchNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray]) -> CollocationTrajectory:
+def collocation_trajectory(problem: FlightNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray]) -> CollocationTrajectory:
     """The solution's states at nodes and collocation points, in time order."""
     model, scheme = problem.model, problem.scheme
     nodes = node_times(plan, variables)
@@ -68,7 +68,7 @@ def collocation_trajectory(problem: LaunchNlp, plan: PhasePlan, variables: Mappi
     return CollocationTrajectory(t[order], states, controls, is_node, model.state_names, model.control_names, boundary_times)
 
 
-def burner_schedule(problem: LaunchNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray], horizon: float) -> BurnerSchedule:
+def burner_schedule(problem: FlightNlp, plan: PhasePlan, variables: Mapping[str, np.ndarray], horizon: float) -> BurnerSchedule:
     """The solution's burner fraction, held over each collocation interval (the last edge set to a fixed horizon)."""
     edges = node_times(plan, variables)
     if not problem.free_horizon:

@@ -7,8 +7,10 @@ rtol = atol = 1e-10 and a 0.01 s output step by default) and checks, on every
 sample,
 
 - the ground: z >= 0 over the whole horizon after release;
-- each obstacle: z >= height + margin wherever x is over its span (a line
-  obstacle at the instant x crosses it, interpolated between samples);
+- each obstacle: its requirement (height + margin for a block) wherever x is
+  over its span (a line at the instant x crosses it, interpolated between
+  samples), measured by the obstacle itself
+  (:meth:`~launchopt.obstacles.ClearanceObstacle.clearance`, its tightest point);
 - the envelope: T_g <= the never-exceed temperature;
 - optional terminal requirements: z(T) >= a least final height and
   v_z(T) >= a least final climb rate.
@@ -36,7 +38,7 @@ import numpy as np
 from ..errors import SolverError
 from ..integrate import passing_end, step_controls
 from ..model import model_options, build_model
-from ..obstacles import ClearanceRequirement, achieved_clearance
+from ..obstacles import ClearanceRequirement
 from ..params import AfterContact, Scenario
 from ..simulate import simulate
 from ..trajectory import SimulationStatus, Trajectory
@@ -86,11 +88,13 @@ class ConstraintCheck:
     kind : CheckKind
         What it is.
     required : float
-        Least height [m] (ground, obstacles, final height), highest
-        temperature [K] or least final climb rate [m/s].
+        Least height [m] (ground, final height; for an obstacle, its
+        requirement at the flight's tightest point over it, or its highest
+        when not reached), highest temperature [K] or least final climb rate [m/s].
     achieved : float or None
-        Least height over the span [m] (for the ground: while descending, or
-        the lowest point if below ground), or the highest temperature [K];
+        The flight's height at its tightest point over the obstacle (for a
+        block, the least height over the span) [m] (for the ground: the least
+        while descending, or the lowest point if below ground), or the highest temperature [K];
         None when the flight never reaches the obstacle within the horizon
         (for the ground: never descends).
     violation : float
@@ -292,9 +296,11 @@ def check_flight(
         return ConstraintCheck(name, kind, required, achieved, violation, violation <= allowed, where)
 
     checks = [_ground_check(z, vz, tolerance, finite)]
-    for obstacle, required in zip(clearance.obstacles, clearance.required_heights()):
-        where = f"at {obstacle.distance:g} m" if obstacle.is_line else f"at {obstacle.distance:g}-{obstacle.far_edge:g} m"
-        checks.append(bounded_check(obstacle.name, CheckKind.OBSTACLE, required, achieved_clearance(obstacle, x, z), where))
+    for obstacle in clearance.obstacles:
+        tightest = obstacle.clearance(x, z, clearance.margin)
+        required = obstacle.required_height(clearance.margin) if tightest is None else tightest.required
+        achieved = None if tightest is None else tightest.achieved
+        checks.append(bounded_check(obstacle.name, CheckKind.OBSTACLE, required, achieved, obstacle.where(tightest)))
     if min_final_height is not None:
         checks.append(bounded_check("final height", CheckKind.FINAL_HEIGHT, float(min_final_height), float(z[-1]), f"at {t[-1]:g} s"))
     climb_rate_violation = 0.0

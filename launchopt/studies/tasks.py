@@ -3,11 +3,13 @@
 A task is a plain function ``task(scenario, options) -> result`` where
 ``result`` is a dict with ``success`` (bool), ``status`` (str), ``message``
 (str) and ``summary`` (a JSON-ready dict of figures, nested dicts allowed).
-Tasks are named in the registry by ``"module:function"`` so a worker process
-or a Dask worker imports the function itself; nothing is registered at run
-time. ``simulate`` runs :func:`launchopt.simulate`; ``min_launch_temperature``
-and ``min_fuel`` run :func:`launchopt.optimize` with the scenario's
-``optimize:`` block (one built solver per process serves every point).
+Tasks are named in the registry by ``"module:function"`` (or
+``"module:function:argument"``, the function then called with the argument
+first) so a worker process or a Dask worker imports the function itself;
+nothing is registered at run time. ``simulate`` runs :func:`launchopt.simulate`;
+every optimisation task (each member of :class:`launchopt.settings.Task`) runs
+:func:`launchopt.optimize` with the scenario's ``optimize:`` block (one built
+solver per process serves every point).
 
 An event is a yes/no question about one point's flat summary (the columns of
 ``results.csv``): ``ground_contact``, and ``obstacle_struck`` (the flight passes
@@ -18,14 +20,16 @@ the probability of one.
 from __future__ import annotations
 
 import difflib
+import functools
 import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 from ..errors import ScenarioError
 from ..params import Method
+from ..settings import Task
 
-__all__ = ["OptionKey", "TaskSpec", "Event", "TASKS", "EVENTS", "task_spec", "load_task", "parse_options", "simulate_task"]
+__all__ = ["OptionKey", "TaskSpec", "Event", "TASKS", "EVENTS", "task_spec", "load_task", "parse_options", "simulate_task", "optimize_task"]
 
 TaskFunction = Callable[[Any, Mapping[str, Any]], dict]
 
@@ -47,7 +51,7 @@ class TaskSpec:
     name : str
         Name used in ``study.task``.
     target : str or None
-        ``"module:function"`` of the task function; None while not available.
+        ``"module:function"`` (or ``"module:function:argument"``) of the task function; None while not available.
     options : mapping of str to OptionKey
         The keys ``study.options`` may hold, with their SI units or choices.
     events : tuple of str
@@ -100,16 +104,8 @@ TASKS: dict[str, TaskSpec] = {
         events=("ground_contact", "obstacle_struck"),
         description="simulate the launch; the summary of launchopt simulate",
     ),
-    "min_launch_temperature": TaskSpec(
-        "min_launch_temperature",
-        "launchopt.studies.tasks:min_launch_temperature_task",
-        description="least release temperature that clears the ground and obstacles (launchopt optimize)",
-    ),
-    "min_fuel": TaskSpec(
-        "min_fuel",
-        "launchopt.studies.tasks:min_fuel_task",
-        description="least propane burnt by a burner schedule that clears everything (launchopt optimize)",
-    ),
+    **{task.value: TaskSpec(task.value, f"launchopt.studies.tasks:optimize_task:{task.value}",
+                            description=f"{task.description} (launchopt optimize)") for task in Task},
 }
 
 
@@ -135,9 +131,11 @@ def task_spec(name: Any, source: str | None = None, where: str = "study.task") -
 
 
 def load_task(target: str) -> TaskFunction:
-    """Import the task function named ``"module:function"``."""
-    module_name, _, attribute = target.partition(":")
-    return getattr(importlib.import_module(module_name), attribute)
+    """Import the task function named ``"module:function"``; ``"module:function:argument"`` binds its first argument."""
+    module_name, _, rest = target.partition(":")
+    attribute, _, argument = rest.partition(":")
+    function = getattr(importlib.import_module(module_name), attribute)
+    return functools.partial(function, argument) if argument else function
 
 
 def parse_options(spec: TaskSpec, raw: Any, source: str | None, where: str = "study.options") -> dict[str, Any]:
@@ -185,17 +183,15 @@ def simulate_task(scenario, options: Mapping[str, Any]) -> dict:
     """
     from ..simulate import simulate
 
-    from ..obstacles import achieved_clearance
-
     trajectory = simulate(scenario, method=options.get("method"), step=options.get("step"))
     summary = trajectory.summary()
     if scenario.obstacles:
         struck, unreached = [], []
         for obstacle in scenario.obstacles:
-            least = achieved_clearance(obstacle, trajectory.x, trajectory.z)
-            if least is None:
+            tightest = obstacle.clearance(trajectory.x, trajectory.z)  # no margin: the obstacle itself
+            if tightest is None:
                 unreached.append(obstacle.name)
-            elif least < obstacle.height:
+            elif tightest.slack < 0.0:
                 struck.append(obstacle.name)
         # Struck: yes if any obstacle was passed below its top; unknown (None, an unanswered
         # trial) if none was struck but some lie beyond the flight's reach within the horizon.
@@ -205,23 +201,15 @@ def simulate_task(scenario, options: Mapping[str, Any]) -> dict:
     return {"success": True, "status": summary["status"], "message": summary["message"], "summary": summary}
 
 
-def _optimize_task(scenario, task: str) -> dict:
+def optimize_task(task: str, scenario, options: Mapping[str, Any]) -> dict:
+    """An optimisation task (``task``, a :class:`~launchopt.settings.Task` value): :func:`launchopt.optimize`
+    with the scenario's optimize block.
+
+    ``success`` is the result's: Ipopt converged and the re-simulation clears
+    everything; an infeasible point is a record with success False.
+    """
     from ..optimize import optimize
 
     result = optimize(scenario, task=task)
     summary = result.summary()
     return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}
-
-
-def min_launch_temperature_task(scenario, options: Mapping[str, Any]) -> dict:
-    """Task ``min_launch_temperature``: :func:`launchopt.optimize` with the scenario's optimize block.
-
-    ``success`` is the result's: Ipopt converged and the re-simulation clears
-    everything; an infeasible point is a record with success False.
-    """
-    return _optimize_task(scenario, "min_launch_temperature")
-
-
-def min_fuel_task(scenario, options: Mapping[str, Any]) -> dict:
-    """Task ``min_fuel``: :func:`launchopt.optimize` with the scenario's optimize block."""
-    return _optimize_task(scenario, "min_fuel")

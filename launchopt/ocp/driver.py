@@ -1,0 +1,313 @@
+"""The one driver of every task: guess -> phases -> build -> solve -> verify -> diagnose -> result.
+
+:func:`solve` runs a :class:`~launchopt.ocp.spec.Specification`:
+
+1. **guess**: each flight's diagnosis flight (:class:`~launchopt.ocp.spec.Diagnosis`),
+   integrated without a ground: cvodes without controls, the hottest burner
+   schedule with them. If it has not passed the last obstacle by the end of
+   the longest flight, no other flight has: ``not_reached``, with the answer
+   for the ground alone over that flight (:func:`not_reached_result`);
+2. **phases**: the obstacle edges it crosses (and the reaction delay) as phase
+   boundaries (:func:`~launchopt.ocp.phases.plan_phases`);
+3. **build**: the collocation NLP, once per structure (:func:`~launchopt.ocp.launch.launch_nlp`);
+4. **solve**: one Ipopt call;
+5. **verify**: a converged optimum is re-simulated and every constraint checked
+   (:func:`~launchopt.ocp.verify.verify_launch`, or with controls
+   :func:`~launchopt.ocp.schedule.verify_schedule` and the pilot's plan);
+6. **diagnose**: after a failed solve, the diagnosis flight is checked; if even
+   it fails a constraint the problem is infeasible, and the message names the
+   constraint with its numbers;
+7. **result**: an :class:`~launchopt.ocp.result.OptimizationResult`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model import Model, ModelOptions, build_model, model_options
+from ..obstacles import ClearanceRequirement
+from .flight import free_flight
+from .horizon import Span, cut_guess, flight_end_words, flight_intervals, flight_span, ground_only, not_reached_message
+from .launch import FlightNlp, FlightStructure, LaunchNlp, launch_nlp
+from .nlp import NlpSolution
+from .phases import PhasePlan, plan_phases
+from .plan import PilotPlan, pilot_burns, verify_plan
+from .result import OptimizationResult, OptimizationStatus, status_from_ipopt
+from .schedule import BurnerSchedule, hottest_schedule, verify_schedule
+from .solution import burner_schedule, celsius, collocation_trajectory
+from .spec import Flight, SolveOptions, Specification
+from .values import launch_values, merge_values
+from .verify import CheckKind, Verification, verify_launch
+
+__all__ = ["solve", "not_reached_result", "diagnose"]
+
+
+@dataclass(frozen=True)
+class _Planned:
+    """One flight guessed and planned."""
+
+    flight: Flight
+    span: Span
+    options: ModelOptions
+    model: Model
+    parameters: np.ndarray
+    guess_t: np.ndarray
+    guess_states: np.ndarray
+    plan: PhasePlan
+    hottest: BurnerSchedule | None  #: the guess's burner fraction (with controls)
+
+
+def _guess(spec: Specification, flight: Flight, options: SolveOptions) -> _Planned | str:
+    """The diagnosis flight of ``flight`` cut at its end and its phase plan; a str (why) when it does not pass the last obstacle."""
+    scenario, clearance, limit = flight.scenario, flight.clearance, spec.constraints.max_temperature
+    model_opts = model_options(scenario, smooth_abs=options.smooth_abs)
+    model = build_model(model_opts)
+    p = model.parameters(scenario)
+    span = flight_span(scenario, clearance)
+    hot = spec.diagnosis.scenario(scenario)
+    hottest = None
+    if spec.controls is None:  # drifts furthest; feasible if anything is
+        t, states = free_flight(model_opts, p, model.scenario_initial_state(hot), span.duration, span.duration / 1200.0)
+    else:
+        until = (span.end_distance, span.tail) if span.auto else None
+        hottest, t, states = hottest_schedule(hot, limit, spec.reaction_delay, until=until)
+    ix = model.state_index("x")
+    cut = cut_guess(span, t, states, ix)
+    if cut is None:
+        end = states[-1]
+        return not_reached_message(span, clearance, end[ix], end[model.state_index("z")], spec.flight_words())
+    t, states = cut
+    fixed = (spec.reaction_delay,) if spec.reaction_delay > 0.0 else ()
+    if span.auto and fixed and spec.reaction_delay >= t[-1] - 1e-6:
+        raise ParameterError("reaction_delay", f"expected a reaction delay before the flight passes the last obstacle "
+                             f"({t[-1]:.1f} s for the hottest flight), got {spec.reaction_delay:g} s")
+    plan = plan_phases(clearance, t, states[:, ix], flight_intervals(span, options.intervals, float(t[-1])), fixed_times=fixed)
+    return _Planned(flight, span, model_opts, model, p, t, states, plan, hottest)
+
+
+def _build(spec: Specification, planned: list[_Planned], options: SolveOptions) -> tuple[LaunchNlp, float, dict]:
+    """The built NLP (cached per structure), its build time and its solve keywords."""
+    structures = tuple(FlightStructure.of(f.options, f.plan, f.span.auto) for f in planned)
+    shared = spec.free_initial if len(planned) > 1 else ()
+    started = time.perf_counter()
+    problem = launch_nlp(structures, options.scheme.key, spec.controls is not None, spec.objective, options.solver_options, shared)
+    build_time = time.perf_counter() - started
+    values = []
+    for view, f in zip(problem.flights, planned):
+        scenario = f.flight.scenario
+        values.append(launch_values(
+            view, f.plan, parameters=f.parameters, horizon=f.span.duration, initial_state=f.model.scenario_initial_state(scenario),
+            free_initial=spec.free_initial, temperature_range=(scenario.site.temperature, spec.constraints.max_temperature),
+            guess_t=f.guess_t, guess_states=f.guess_states, tail=f.span.tail, final_bounds=spec.constraints.final_bounds,
+            fuel_weight=spec.fuel_weight, guess_controls=None if f.hottest is None else f.hottest.at(f.guess_t)[:, None],
+            burners_from=spec.reaction_delay,
+        ))
+    return problem, build_time, merge_values(values)
+
+
+def _no_liftoff(spec: Specification) -> OptimizationResult | None:
+    """INFEASIBLE when the release is given (not a decision), on the ground, and does not lift at once; else None."""
+    if "Tg" in spec.free_initial:
+        return None
+    for flight in spec.flights:
+        scenario, launch = flight.scenario, flight.scenario.launch
+        if launch.height > 0.0 or launch.vertical_speed > 0.0:
+            continue
+        model = build_model(model_options(scenario))
+        p = model.parameters(scenario)
+        x0 = model.scenario_initial_state(scenario)
+        accel = float(model.rhs(x0, 0.0, p)[model.state_index("vz")])
+        if accel > 0.0:
+            continue
+        mass = float(model.outputs(x0, 0.0, p)[model.output_names.index("inertial_mass")])
+        message = (
+            f"the balloon does not lift off at release at {celsius(launch.envelope_temperature)}: net vertical force "
+            f"{accel * mass:.0f} N <= 0 (Eq. 5 not met); {spec.task.value} starts from a release that lifts (the burners' heat "
+            f"changes no force at the instant of release), so raise the release temperature"
+        )
+        return OptimizationResult(
+            task=spec.task, success=False, status=OptimizationStatus.INFEASIBLE, solver_status="not_solved", message=message,
+            objective=math.nan, launch_temperature=launch.envelope_temperature, max_envelope_temperature=spec.constraints.max_temperature,
+            clearance=flight.clearance, collocation=None, iterations=0, solve_time=0.0, reaction_delay=spec.reaction_delay,
+            minimised=spec.objective.state,
+        )
+    return None
+
+
+def _ground_only(spec: Specification, options: SolveOptions) -> tuple[Specification, SolveOptions]:
+    """The same task over each flight's longest flight with no obstacle: what can be answered when one is not reached."""
+    flights, intervals = [], options.intervals
+    for flight in spec.flights:
+        span = flight_span(flight.scenario, flight.clearance)
+        flights.append(Flight(ground_only(flight.scenario, span), ClearanceRequirement(margin=flight.clearance.margin)))
+        intervals = max(intervals, flight_intervals(span, options.intervals, span.duration))
+    return replace(spec, flights=tuple(flights)), replace(options, intervals=intervals)
+
+
+def not_reached_result(why: str, ground_only: OptimizationResult, clearance: ClearanceRequirement) -> OptimizationResult:
+    """NOT_REACHED with the ground-only answer; INFEASIBLE if even that has none (the ground alone cannot be met)."""
+    if ground_only.status is OptimizationStatus.INFEASIBLE:
+        return replace(ground_only, message=f"{why}; and {ground_only.message}", clearance=clearance)
+    answer = "" if not ground_only.success else " (the answer over the whole flight, ground only)"
+    return replace(ground_only, status=OptimizationStatus.NOT_REACHED, success=False, clearance=clearance,
+                   message=f"{why}; without it: {ground_only.message}{answer}")
+
+
+def solve(spec: Specification, options: SolveOptions | None = None) -> OptimizationResult:
+    """Run a task: guess, phases, build, solve, verify or diagnose, result (see the module notes).
+
+    Returns
+    -------
+    OptimizationResult
+        ``success`` only if Ipopt converged and every flight's re-simulation
+        clears every constraint within ``options.tolerance``.
+
+    Raises
+    ------
+    ParameterError
+        A reaction delay past the end of the flight.
+    SolverError
+        The guess flight could not be integrated.
+    """
+    options = SolveOptions() if options is None else options
+    refused = _no_liftoff(spec)
+    if refused is not None:
+        return refused
+    planned = [_guess(spec, flight, options) for flight in spec.flights]
+    why = next((p for p in planned if isinstance(p, str)), None)
+    if why is not None:  # not reached: answer what can be answered, the ground over the longest flight
+        return not_reached_result(why, solve(*_ground_only(spec, options)), spec.flights[0].clearance)
+    problem, build_time, values = _build(spec, planned, options)
+    solution = problem.nlp.solve(**values)
+    return _result(spec, options, problem, planned, solution, build_time)
+
+
+def _result(spec: Specification, options: SolveOptions, problem: LaunchNlp, planned: list[_Planned], solution: NlpSolution,
+            build_time: float) -> OptimizationResult:
+    """Verify a converged optimum or diagnose a failed solve, and assemble the result."""
+    first, view = planned[0], problem.flights[0]
+    variables = view.own(solution.variables)
+    finite = all(np.all(np.isfinite(v)) for v in solution.variables.values())
+    status = status_from_ipopt(solution.return_status) if finite else OptimizationStatus.INVALID_NUMBER
+    value = spec.objective.value(view.model, variables["X"]) if finite else math.nan
+    release = first.flight.scenario.launch.envelope_temperature
+    if "Tg" in spec.free_initial:
+        release = float(variables["X"][view.model.state_index("Tg"), 0]) if finite else math.nan
+    verification = diagnosis = schedule = pilot = None
+    if status.is_success:
+        checked = [_verify(spec, options, v, f, v.own(solution.variables), release) for v, f in zip(problem.flights, planned)]
+        verification, schedule, pilot = next((c for c in checked if not c[0].clears), checked[0])
+        status, message = _verdict(spec, status, value, verification, schedule, pilot, first.flight.scenario)
+    else:
+        diagnoses = [_diagnosis(spec, options, f) for f in planned]
+        diagnosis = next((d for d in diagnoses if not d.clears), diagnoses[0])
+        if not diagnosis.clears:
+            status = OptimizationStatus.INFEASIBLE
+            message = diagnose(diagnosis, spec.effort_words(), flight_end_words(first.flight.scenario),
+                               spec.words.nothing.format(limit=celsius(spec.constraints.max_temperature)))
+        else:
+            message = (f"Ipopt stopped ({solution.return_status}) although {spec.flight_words()} clears every constraint, "
+                       f"so the problem is feasible: see solver_status")
+    return OptimizationResult(
+        task=spec.task, success=status.is_success, status=status, solver_status=solution.return_status, message=message,
+        objective=value if verification is not None else math.nan, launch_temperature=release,
+        max_envelope_temperature=spec.constraints.max_temperature, clearance=first.flight.clearance,
+        collocation=collocation_trajectory(view, first.plan, variables) if finite else None, iterations=solution.iterations,
+        solve_time=solution.solve_time, build_time=build_time, verification=verification, diagnosis=diagnosis,
+        intervals=first.plan.intervals, extras={"phase_plan": first.plan, "final_bounds": spec.constraints.final_bounds},
+        schedule=schedule, pilot_plan=pilot, reaction_delay=spec.reaction_delay, minimised=spec.objective.state,
+    )
+
+
+def _verify(spec: Specification, options: SolveOptions, view: FlightNlp, planned: _Planned, variables: dict, release: float):
+    """Re-simulate one flight's optimum: (verification, burner schedule or None, pilot plan or None)."""
+    scenario, clearance, limit = planned.flight.scenario, planned.flight.clearance, spec.constraints.max_temperature
+    optimum = scenario
+    if "Tg" in spec.free_initial:
+        optimum = replace(scenario, launch=replace(scenario.launch, envelope_temperature=min(release, limit)))
+    finals = spec.constraints
+    if spec.controls is None:
+        return verify_launch(optimum, clearance, limit, tolerance=options.tolerance), None, None
+    schedule = burner_schedule(view, planned.plan, variables, scenario.simulation.duration)
+    verification = verify_schedule(optimum, schedule, clearance, limit, tolerance=options.tolerance,
+                                   min_final_height=finals.final_minimum("z"), min_final_climb_rate=finals.final_minimum("vz"))
+    return verification, schedule, _pilot_plan(spec, options, optimum, schedule, verification, clearance)
+
+
+def _pilot_plan(spec: Specification, options: SolveOptions, scenario, schedule: BurnerSchedule, verification: Verification,
+                clearance: ClearanceRequirement) -> PilotPlan:
+    """Whole-burner plan of a verified (or not) optimum, re-simulated."""
+    burns = pilot_burns(schedule, scenario.burners.count, min_burn=options.min_burn, resolution=options.plan_resolution,
+                        burners_from=spec.reaction_delay)
+    return verify_plan(
+        scenario, burns, clearance, spec.constraints.max_temperature, min_burn=options.min_burn, resolution=options.plan_resolution,
+        continuous_fuel=schedule.fuel(scenario.burners), continuous_clears=verification.clears, tolerance=options.tolerance,
+        min_final_height=spec.constraints.final_minimum("z"), min_final_climb_rate=spec.constraints.final_minimum("vz"),
+    )
+
+
+def _verdict(spec: Specification, status: OptimizationStatus, value: float, verification: Verification,
+             schedule: BurnerSchedule | None, pilot: PilotPlan | None, scenario) -> tuple[OptimizationStatus, str]:
+    """The status and message of a converged optimum after its re-simulation."""
+    burns = ""
+    if schedule is not None:
+        burns = schedule.describe()
+        if spec.objective.state != "fuel_mass":
+            burns += f", {schedule.fuel(scenario.burners):.4f} kg of propane"
+        burns = f" ({burns})"
+    if verification.clears:
+        plan = "" if pilot is None else f"; {pilot.message}"
+        return status, f"{spec.words.of(spec.words.answer, value)}{burns}; {verification.message}{plan}"
+    return OptimizationStatus.VERIFICATION_FAILED, f"Ipopt converged to {spec.words.of(spec.words.value, value)}{burns} but the {verification.message}"
+
+
+def _diagnosis(spec: Specification, options: SolveOptions, planned: _Planned) -> Verification:
+    """The diagnosis flight of one flight, checked against its constraints."""
+    scenario, clearance, limit = planned.flight.scenario, planned.flight.clearance, spec.constraints.max_temperature
+    hot = spec.diagnosis.scenario(scenario)
+    if planned.hottest is None:
+        return verify_launch(hot, clearance, limit, tolerance=options.tolerance)
+    return verify_schedule(hot, planned.hottest, clearance, limit, tolerance=options.tolerance,
+                           min_final_height=spec.constraints.final_minimum("z"), min_final_climb_rate=spec.constraints.final_minimum("vz"))
+
+
+def diagnose(diagnosis: Verification, how: str, end: str, nothing: str) -> str:
+    """Plain words for why even the diagnosis flight fails.
+
+    Parameters
+    ----------
+    diagnosis : Verification
+        The diagnosis flight checked.
+    how : str
+        What it does, after "even" (``"at 120.00 degC"``, ``"with full burners from 1 s and ..."``).
+    end : str
+        The flight's end in words (:func:`~launchopt.ocp.horizon.flight_end_words`).
+    nothing : str
+        The verdict the reasons follow (``"no release temperature up to 120.00 degC clears"``).
+    """
+    if diagnosis.trajectory is None:
+        return f"{nothing}: even the flight {how} could not be simulated: {diagnosis.message}"
+    reasons = []
+    contact = diagnosis.continued_from
+    for check in diagnosis.failures:
+        needs = f"{check.name} {check.where} needs {check.required:.2f} m"
+        if check.kind is CheckKind.GROUND and not diagnosis.trajectory.lifted_off:
+            reasons.append(f"the balloon does not lift off {how} (Eq. 5 not met)")
+        elif check.kind is CheckKind.GROUND:
+            when = "" if contact is None else f" (ground contact at {contact:.1f} s)"
+            reasons.append(f"the balloon is back on the ground before {end} even {how}{when}")
+        elif check.kind is CheckKind.OBSTACLE and check.achieved is None:
+            why = "the balloon is back on the ground long before it gets there" if contact is not None else f"the balloon does not get there {how}"
+            reasons.append(f"{needs}; {why}")
+        elif check.kind is CheckKind.OBSTACLE and check.achieved <= 0.0:
+            reasons.append(f"{needs}; the balloon is back on the ground before it gets there")
+        elif check.kind is CheckKind.OBSTACLE:
+            reasons.append(f"{needs}; the best reachable height there is {check.achieved:.2f} m {how}")
+        else:
+            reasons.append(f"{check.describe()} even {how}")
+    return f"{nothing}: " + "; ".join(reasons)
