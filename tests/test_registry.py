@@ -160,7 +160,7 @@ print(json.dumps({
     "keys": SCHEMA["wind"]["roughness_length"].profiles,
     "model": model.parameter_names[-2:],
     "estimable": "wind_roughness_length" in ESTIMABLE,
-    "schema": "log_law" in wind["properties"]["profile"]["enum"] and "roughness_length" in wind["properties"],
+    "schema": "log_law" in wind["properties"]["profile"]["anyOf"][0]["enum"] and "roughness_length" in wind["properties"],
     "wind_at_10m": float(model.wind_speed(10.0, model.parameters(scenario))),
     "flew": trajectory.summary()["max_height_m"] > 10.0,
 }))
