@@ -17,6 +17,7 @@ from . import __version__
 from .constants import FOOT, KNOT, ZERO_CELSIUS
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
 from .params import Method
+from .settings import Task
 
 EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
 
@@ -71,7 +72,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     opt.add_argument("file", metavar="FILE", help="scenario YAML file with obstacles: and optimize:")
     opt.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
-    opt.add_argument("--task", choices=["min_launch_temperature", "min_fuel"], help="override optimize.task")
+    opt.add_argument("--task", choices=[t.value for t in Task], help="override optimize.task")
     opt.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
     opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     opt.add_argument("--quiet", action="store_true", help="print nothing on success")

@@ -282,16 +282,8 @@ def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax
 
     ax = ax if ax is not None else Figure(figsize=(10.0, 5.5), layout="constrained").add_subplot()
     ax.plot(trajectory.x, trajectory.z, color="tab:green", label=flight_label)
-    for obstacle in obstacles:
-        if obstacle.width > 0.0:
-            ax.add_patch(Rectangle((obstacle.distance, 0.0), obstacle.width, obstacle.height, color="tab:brown", alpha=0.5))
-        else:
-            ax.plot([obstacle.distance] * 2, [0.0, obstacle.height], color="tab:brown", linewidth=3)
-        if obstacle.width > 0.0:
-            ax.plot([obstacle.distance, obstacle.distance + obstacle.width], [obstacle.height + margin] * 2, color="tab:red", linestyle="--")
-        else:  # a line: mark the required height on it
-            ax.plot([obstacle.distance], [obstacle.height + margin], color="tab:red", marker="_", markersize=24, markeredgewidth=2)
-        ax.annotate(obstacle.name, (obstacle.distance, obstacle.height), textcoords="offset points", xytext=(3, 3), fontsize="small")
+    for obstacle in obstacles:  # each type draws itself and its required height
+        obstacle.draw(ax, margin)
     ax.axhline(0.0, color="black", linewidth=0.8)
     top = max([float(np.max(trajectory.z))] + [o.height + margin for o in obstacles])
     ax.set_ylim(min(0.0, float(np.min(trajectory.z))) - 0.5, 1.15 * top + 0.5)

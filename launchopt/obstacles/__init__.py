@@ -12,6 +12,7 @@ whole flight after release.
 Types, by their ``type:`` in a scenario file (:data:`OBSTACLE_TYPES`):
 
 ``block``    :class:`Obstacle`, the default: a line (width 0) or a wide obstacle of one height.
+``terrain``  :class:`Terrain`: rising terrain, piecewise linear between its points.
 
 A new type is a module here with its class, and its entry in :data:`OBSTACLE_TYPES`.
 Everything here is plain floats and numpy, SI units.
@@ -22,6 +23,7 @@ from __future__ import annotations
 from .base import Bound, Clearance, ClearanceObstacle, ObstacleKey
 from .block import Obstacle
 from .requirement import ClearanceRequirement, achieved_clearance
+from .terrain import Terrain
 
 __all__ = [
     "Bound",
@@ -32,9 +34,10 @@ __all__ = [
     "OBSTACLE_TYPES",
     "Obstacle",
     "ObstacleKey",
+    "Terrain",
     "achieved_clearance",
 ]
 
 #: Each obstacle type by its ``type:`` key; the scenario reader and the file schema read the keys from here.
-OBSTACLE_TYPES: dict[str, type[ClearanceObstacle]] = {cls.TYPE: cls for cls in (Obstacle,)}
+OBSTACLE_TYPES: dict[str, type[ClearanceObstacle]] = {cls.TYPE: cls for cls in (Obstacle, Terrain)}
 DEFAULT_TYPE = Obstacle.TYPE  #: an obstacle without ``type:``
