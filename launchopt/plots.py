@@ -289,7 +289,7 @@ def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax
     ax.set_ylim(min(0.0, float(np.min(trajectory.z))) - 0.5, 1.15 * top + 0.5)
     ax.set_xlabel("downwind distance [m]")
     ax.set_ylabel("height above ground [m]")
-    ax.legend(handles=ax.get_legend_handles_labels()[0] + _obstacle_legend(obstacles, margin), loc="upper center",
+    ax.legend(handles=ax.get_legend_handles_labels()[0] + _obstacle_legend(ax, 1, margin), loc="upper center",
               bbox_to_anchor=(0.5, -0.14), ncols=2, fontsize="small", frameon=False)
     if title is not None:
         ax.set_title(title or f"{trajectory.scenario.name}: clearance")
@@ -297,18 +297,23 @@ def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax
     return ax
 
 
-def _obstacle_legend(obstacles, margin: float) -> list:
-    """Legend entries drawn as the obstacles and their required heights are drawn (a line's is a red bar on it)."""
+def _obstacle_legend(ax: Axes, drawn_from: int, margin: float) -> list:
+    """Legend entries drawn as the obstacles drew themselves (artists after index ``drawn_from``): a line's
+    required height is a red bar on it, a wide obstacle's a dashed red line over it."""
     from matplotlib.patches import Patch
 
+    lines, areas = ax.get_lines()[drawn_from:], ax.patches + ax.collections  # a block's Rectangle, a terrain's fill
     handles = []
-    if any(o.width > 0.0 for o in obstacles):
-        handles += [Patch(color="tab:brown", alpha=0.5, label="obstacle (to scale)"),
-                    Line2D([], [], color="tab:red", linestyle="--", label=f"required height over it (margin {margin:g} m)")]
-    if any(o.width <= 0.0 for o in obstacles):
-        handles += [Line2D([], [], color="tab:brown", linewidth=3, label="line obstacle (to scale)"),
-                    Line2D([], [], color="tab:red", marker="_", markersize=14, markeredgewidth=2, linestyle="none",
-                           label=f"required height at the line (margin {margin:g} m)")]
+    if areas:
+        handles.append(Patch(color="tab:brown", alpha=0.5, label="obstacle (to scale)"))
+    if any(line.get_color() == "tab:brown" for line in lines):
+        handles.append(Line2D([], [], color="tab:brown", linewidth=3, label="line obstacle (to scale)"))
+    red = [line for line in lines if line.get_color() == "tab:red"]
+    if any(len(line.get_xdata()) > 1 and line.get_linestyle() == "--" for line in red):
+        handles.append(Line2D([], [], color="tab:red", linestyle="--", label=f"required height over it (margin {margin:g} m)"))
+    if any(line.get_marker() == "_" for line in red):
+        handles.append(Line2D([], [], color="tab:red", marker="_", markersize=14, markeredgewidth=2, linestyle="none",
+                              label=f"required height at the line (margin {margin:g} m)"))
     return handles
 
 
