@@ -17,7 +17,10 @@
 6. **diagnose**: after a failed solve, the diagnosis flight is checked; if even
    it fails a constraint the problem is infeasible, and the message names the
    constraint with its numbers;
-7. **result**: an :class:`~launchopt.ocp.result.OptimizationResult`.
+7. **result**: an :class:`~launchopt.ocp.result.OptimizationResult`. With several
+   flights, its verification (or diagnosis) is the first flight's that fails, else
+   the first's; ``extras["flights"]`` holds each flight's (phase plan, verification or
+   diagnosis).
 """
 
 from __future__ import annotations
@@ -203,9 +206,10 @@ def _result(spec: Specification, options: SolveOptions, problem: LaunchNlp, plan
         checked = [_verify(spec, options, v, f, v.own(solution.variables), release) for v, f in zip(problem.flights, planned)]
         verification, schedule, pilot = next((c for c in checked if not c[0].clears), checked[0])
         status, message = _verdict(spec, status, value, verification, schedule, pilot, first.flight.scenario)
+        judged = tuple(c[0] for c in checked)
     else:
-        diagnoses = [_diagnosis(spec, options, f) for f in planned]
-        diagnosis = next((d for d in diagnoses if not d.clears), diagnoses[0])
+        judged = tuple(_diagnosis(spec, options, f) for f in planned)
+        diagnosis = next((d for d in judged if not d.clears), judged[0])
         if not diagnosis.clears:
             status = OptimizationStatus.INFEASIBLE
             message = diagnose(diagnosis, spec.effort_words(), flight_end_words(first.flight.scenario),
@@ -219,7 +223,8 @@ def _result(spec: Specification, options: SolveOptions, problem: LaunchNlp, plan
         max_envelope_temperature=spec.constraints.max_temperature, clearance=first.flight.clearance,
         collocation=collocation_trajectory(view, first.plan, variables) if finite else None, iterations=solution.iterations,
         solve_time=solution.solve_time, build_time=build_time, verification=verification, diagnosis=diagnosis,
-        intervals=first.plan.intervals, extras={"phase_plan": first.plan, "final_bounds": spec.constraints.final_bounds},
+        intervals=first.plan.intervals, extras={"phase_plan": first.plan, "final_bounds": spec.constraints.final_bounds,
+                                                "flights": tuple(zip((f.plan for f in planned), judged))},
         schedule=schedule, pilot_plan=pilot, reaction_delay=spec.reaction_delay, minimised=spec.objective.state,
     )
 
