@@ -278,8 +278,6 @@ def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax
 
     ``title``: "" for the default, None for none.
     """
-    from matplotlib.patches import Rectangle
-
     ax = ax if ax is not None else Figure(figsize=(10.0, 5.5), layout="constrained").add_subplot()
     ax.plot(trajectory.x, trajectory.z, color="tab:green", label=flight_label)
     for obstacle in obstacles:  # each type draws itself and its required height

@@ -272,7 +272,9 @@ def plot_contour(study: Study, rows: Sequence[Mapping[str, str]], output: str, a
     finite = grid[np.isfinite(grid)]
     low, high = float(finite.min()), float(finite.max())
     levels = MaxNLocator(nbins=10).tick_values(low, high) if high > low else np.array([low - 0.5, low + 0.5])
-    cmap = _cmap()
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
     norm = BoundaryNorm(levels, cmap.N)
     mesh = ax.pcolormesh(edges0, edges1, np.ma.masked_invalid(grid), cmap=cmap, norm=norm)
     ax.get_figure().colorbar(mesh, ax=ax, label=label)
@@ -304,12 +306,6 @@ def plot_contour(study: Study, rows: Sequence[Mapping[str, str]], output: str, a
         ax.legend(handles=handles, fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=min(3, len(handles)),
                   frameon=False)
     return ax
-
-
-def _cmap():
-    from matplotlib import colormaps
-
-    return colormaps["viridis"]
 
 
 def _estimate_text(study: Study, rows: Sequence[Mapping[str, str]]) -> str:
