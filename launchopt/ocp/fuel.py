@@ -85,12 +85,37 @@ def fuel_task(
     min_burn: float = DEFAULT_MIN_BURN,
     intervals: int = 100,
 ) -> Specification:
-    """The specification of :func:`min_fuel` (its arguments checked; ParameterError otherwise).
+    """The specification of :func:`min_fuel`, its arguments checked.
 
     Objective: the propane at the end. No free initial state. Controls: the
-    burners after ``reaction_delay``. Constraints: never-exceed temperature
-    and the terminal requirements. Diagnosis: the given release with full
-    burners as the never-exceed temperature allows.
+    burners after ``reaction_delay``. Constraints: the ground, the obstacles,
+    the never-exceed temperature along the whole flight and the terminal
+    requirements. Diagnosis: the given release with the burners as hot as
+    the never-exceed temperature allows.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The launch (``open_envelope`` heat balance, burners installed); its burn schedule is not used.
+    clearance : ClearanceRequirement, optional
+        Obstacles and margin; default none (ground only).
+    release_temperature : float, optional
+        Envelope temperature at release; default ``scenario.launch.envelope_temperature``. [K]
+    max_envelope_temperature : float, optional
+        Never-exceed envelope temperature; default ``scenario.thermal.never_exceed_temperature``. [K]
+    reaction_delay : float
+        Burners unavailable before this time after release. [s]
+    min_final_height, min_final_climb_rate : float, optional
+        Least height and vertical speed at the end of the flight. [m], [m/s]
+    min_burn : float
+        Shortest burn of the pilot plan. [s]
+    intervals : int
+        Collocation intervals (checked here, used by the driver).
+
+    Raises
+    ------
+    ParameterError
+        Invalid inputs (never for an infeasible problem).
     """
     clearance = ClearanceRequirement() if clearance is None else clearance
     limit = scenario.thermal.never_exceed_temperature if max_envelope_temperature is None else max_envelope_temperature
@@ -110,50 +135,34 @@ def min_fuel(
     scenario: Scenario,
     clearance: ClearanceRequirement | None = None,
     *,
-    release_temperature: float | None = None,
-    max_envelope_temperature: float | None = None,
-    reaction_delay: float = 0.0,
-    min_final_height: float | None = None,
-    min_final_climb_rate: float | None = None,
-    min_burn: float = DEFAULT_MIN_BURN,
-    plan_resolution: float = DEFAULT_PLAN_RESOLUTION,
     intervals: int = 100,
     method: CollocationMethod | str = CollocationMethod.LEGENDRE,
     degree: int = 3,
     smooth_abs: float = 1e-3,
     tolerance: float = HEIGHT_TOLERANCE,
     ipopt_options: Mapping[str, Any] | None = None,
+    min_burn: float = DEFAULT_MIN_BURN,
+    plan_resolution: float = DEFAULT_PLAN_RESOLUTION,
+    **arguments,
 ) -> OptimizationResult:
     """The least propane after release that clears the ground, every obstacle and the terminal requirements.
 
-    Minimises the burnt propane at the horizon ``scenario.simulation.duration``
-    over the burner fraction q in [0, 1] of the installed power, held over
-    each collocation interval and 0 during the reaction delay, subject to the
-    model (``open_envelope`` heat balance), z >= 0 after release, z >= height
-    + margin over each obstacle's span, ambient <= T_g <= the never-exceed
-    temperature along the whole flight, and z(T) >= ``min_final_height``,
-    v_z(T) >= ``min_final_climb_rate`` if given.
+    Minimises the burnt propane by the end of the planned flight over the
+    burner fraction q in [0, 1] of the installed power, held over each
+    collocation interval and 0 during the reaction delay, subject to the model
+    (``open_envelope`` heat balance), z >= 0 after release, each obstacle's
+    requirement over its span, ambient <= T_g <= the never-exceed temperature
+    along the whole flight, and the terminal requirements if given.
 
     Parameters
     ----------
-    scenario : Scenario
-        The launch; its burn schedule is ignored.
-    clearance : ClearanceRequirement, optional
-        Obstacles and margin; default none (ground only).
-    release_temperature : float, optional
-        Envelope temperature at release; default ``scenario.launch.envelope_temperature``. [K]
-    max_envelope_temperature : float, optional
-        Never-exceed envelope temperature; default ``scenario.thermal.never_exceed_temperature``. [K]
-    reaction_delay : float
-        Burners unavailable before this time after release. [s]
-    min_final_height : float, optional
-        Least height at the horizon. [m]
-    min_final_climb_rate : float, optional
-        Least vertical speed at the horizon. [m/s]
-    min_burn, plan_resolution : float
-        Shortest burn and time grid of the pilot plan (:mod:`launchopt.ocp.plan`). [s]
-    intervals, method, degree, smooth_abs, tolerance, ipopt_options
-        As for :func:`launchopt.ocp.min_launch_temperature`.
+    scenario, clearance
+        The launch, and the obstacles and margin (default none: ground only).
+    intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution
+        How it is transcribed, solved and verified: :class:`~launchopt.ocp.spec.SolveOptions`.
+    **arguments
+        The task's own: ``release_temperature``, ``max_envelope_temperature``,
+        ``reaction_delay``, ``min_final_height``, ``min_final_climb_rate`` (:func:`fuel_task`).
 
     Returns
     -------
@@ -165,17 +174,6 @@ def min_fuel(
         its own and is stated in the message). A release that does not lift,
         or a problem even the hottest flight allowed cannot meet, is
         INFEASIBLE with the constraint named.
-
-    Raises
-    ------
-    ParameterError
-        Invalid inputs (never for an infeasible problem).
-    SolverError
-        The initial-guess flight could not be integrated.
     """
-    spec = fuel_task(
-        scenario, clearance, release_temperature=release_temperature, max_envelope_temperature=max_envelope_temperature,
-        reaction_delay=reaction_delay, min_final_height=min_final_height, min_final_climb_rate=min_final_climb_rate,
-        min_burn=min_burn, intervals=intervals,
-    )
+    spec = fuel_task(scenario, clearance, intervals=intervals, min_burn=min_burn, **arguments)
     return solve(spec, SolveOptions(intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution))

@@ -192,7 +192,7 @@ def _sloped_requirements(nlp: NlpBuilder, flight: FlightNlp, nodes, points, stat
     """z - b x >= a on every collocation point of each sloped phase, and on its nodes whose x is not pinned.
 
     A boundary node at an obstacle edge has its x pinned to the edge (a bound), so there the
-    requirement is the plain bound on z of :func:`launch_values`; a second, parallel
+    requirement is the plain bound on z of :func:`~launchopt.ocp.values.launch_values`; a second, parallel
     constraint would only make the multipliers degenerate.
     """
     structure, d = flight.structure, flight.scheme.degree

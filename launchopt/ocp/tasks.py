@@ -53,12 +53,44 @@ def release_temperature_task(
     min_final_climb_rate: float | None = None,
     min_burn: float = DEFAULT_MIN_BURN,
 ) -> Specification:
-    """The specification of :func:`min_launch_temperature` (its arguments checked; ParameterError otherwise).
+    """The specification of :func:`min_launch_temperature`, its arguments checked.
 
     Objective: T_g at release (+ ``fuel_weight`` * propane with burners). Free
     initial state: T_g, in [ambient, never-exceed]. Controls: the burners
-    after ``reaction_delay`` when ``burners_allowed``. Diagnosis: the flight
-    released at the never-exceed temperature (with full burners, if allowed).
+    after ``reaction_delay`` when ``burners_allowed``. Constraints: the ground,
+    the obstacles, the never-exceed temperature (and with burners the terminal
+    requirements). Diagnosis: the flight released at the never-exceed
+    temperature (with full burners, if allowed).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The launch; its envelope temperature and burn schedule are not used.
+    clearance : ClearanceRequirement, optional
+        Obstacles and margin; default none (ground only).
+    max_envelope_temperature : float, optional
+        Never-exceed envelope temperature; default the scenario's
+        ``thermal.never_exceed_temperature`` (120 degC = 393.15 K unless set:
+        coated nylon fabric loses strength fast above 120-125 degC, and T_g is
+        the mean hot-air temperature, below the crown's; lower it for a margin). [K]
+    intervals : int
+        Collocation intervals (checked here, used by the driver).
+    burners_allowed : bool
+        Whether q(t) is a decision (``optimize.burners_allowed``); it needs
+        burners and the ``open_envelope`` heat balance.
+    reaction_delay : float
+        With burners: burners unavailable before this time. [s]
+    fuel_weight : float
+        With burners: kelvin of release temperature one kilogram of propane counts for. [K/kg]
+    min_final_height, min_final_climb_rate : float, optional
+        With burners: terminal requirements at the end of the flight. [m], [m/s]
+    min_burn : float
+        With burners: shortest burn of the pilot plan. [s]
+
+    Raises
+    ------
+    ParameterError
+        Invalid inputs (never for an infeasible problem).
     """
     clearance = ClearanceRequirement() if clearance is None else clearance
     scenario = replace(scenario, burners=replace(scenario.burners, schedule=()))
@@ -88,29 +120,23 @@ def min_launch_temperature(
     scenario: Scenario,
     clearance: ClearanceRequirement | None = None,
     *,
-    max_envelope_temperature: float | None = None,
     intervals: int = 60,
     method: CollocationMethod | str = CollocationMethod.LEGENDRE,
     degree: int = 3,
     smooth_abs: float = DEFAULT_SMOOTH_ABS,
     tolerance: float = HEIGHT_TOLERANCE,
     ipopt_options: Mapping[str, Any] | None = None,
-    burners_allowed: bool = False,
-    reaction_delay: float = 0.0,
-    fuel_weight: float = DEFAULT_FUEL_WEIGHT,
-    min_final_height: float | None = None,
-    min_final_climb_rate: float | None = None,
     min_burn: float = DEFAULT_MIN_BURN,
     plan_resolution: float = DEFAULT_PLAN_RESOLUTION,
+    **arguments,
 ) -> OptimizationResult:
     """The least envelope temperature at release that clears the ground and every obstacle.
 
-    Minimises T_g(0) over the planned flight (:func:`release_temperature_task`)
-    subject to the model, z >= 0 after release, each obstacle's requirement over
-    its span and ambient <= T_g <= ``max_envelope_temperature``. The rest of the
-    release state is the scenario's; its own envelope temperature and burn
-    schedule are ignored. Without burners (the default; frozen T_g is the
-    paper's assumption) the release temperature is the only decision. With
+    Minimises T_g(0) over the planned flight subject to the model, z >= 0
+    after release, each obstacle's requirement over its span and ambient <=
+    T_g <= the never-exceed temperature; the rest of the release state is the
+    scenario's. Without burners (the default; frozen T_g is the paper's
+    assumption) the release temperature is the only decision. With
     ``burners_allowed`` the burner fraction q(t) after ``reaction_delay`` is a
     decision too, as in :func:`launchopt.ocp.min_fuel`, and the objective is
     T_g(0) + ``fuel_weight`` * propane: the propane term only breaks the tie
@@ -120,30 +146,16 @@ def min_launch_temperature(
 
     Parameters
     ----------
-    scenario : Scenario
-        The launch.
-    clearance : ClearanceRequirement, optional
-        Obstacles and margin; default none (ground only).
-    max_envelope_temperature : float, optional
-        Never-exceed envelope temperature; default the scenario's
-        ``thermal.never_exceed_temperature`` (120 degC = 393.15 K unless set:
-        coated nylon fabric loses strength fast above 120-125 degC, and T_g is
-        the mean hot-air temperature, below the crown's; lower it for a margin). [K]
-    intervals, method, degree, smooth_abs, tolerance, ipopt_options
+    scenario, clearance
+        The launch, and the obstacles and margin (default none: ground only).
+    intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution
         How it is transcribed, solved and verified: :class:`~launchopt.ocp.spec.SolveOptions`
         (Ipopt's options override :data:`~launchopt.ocp.launch.DEFAULT_IPOPT_OPTIONS` and are
         part of the cached solver's key).
-    burners_allowed : bool
-        Whether q(t) is a decision (``optimize.burners_allowed``); it needs
-        burners and the ``open_envelope`` heat balance (ParameterError otherwise).
-    reaction_delay : float
-        With burners: burners unavailable before this time. [s]
-    fuel_weight : float
-        With burners: kelvin of release temperature one kilogram of propane counts for. [K/kg]
-    min_final_height, min_final_climb_rate : float, optional
-        With burners: terminal requirements at the horizon. [m], [m/s]
-    min_burn, plan_resolution : float
-        With burners: shortest burn and time grid of the pilot plan. [s]
+    **arguments
+        The task's own: ``max_envelope_temperature``, ``burners_allowed``,
+        ``reaction_delay``, ``fuel_weight``, ``min_final_height``,
+        ``min_final_climb_rate`` (:func:`release_temperature_task`).
 
     Returns
     -------
@@ -152,17 +164,8 @@ def min_launch_temperature(
         everything within ``tolerance``. When Ipopt fails, the flight at the
         never-exceed temperature (the best this balloon can do) is the
         diagnosis: if even it fails, INFEASIBLE, naming the constraint.
-
-    Raises
-    ------
-    ParameterError
-        Invalid inputs (never for an infeasible problem); see :func:`~launchopt.ocp.driver.solve`.
     """
-    spec = release_temperature_task(
-        scenario, clearance, max_envelope_temperature=max_envelope_temperature, intervals=intervals, burners_allowed=burners_allowed,
-        reaction_delay=reaction_delay, fuel_weight=fuel_weight, min_final_height=min_final_height,
-        min_final_climb_rate=min_final_climb_rate, min_burn=min_burn,
-    )
+    spec = release_temperature_task(scenario, clearance, intervals=intervals, min_burn=min_burn, **arguments)
     return solve(spec, SolveOptions(intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution))
 
 
