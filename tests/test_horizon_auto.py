@@ -3,7 +3,7 @@
 Reference: an independent bisection over the release temperature on the
 paper's equations written again in numpy (tests/reference_model.py) and
 integrated by SciPy's DOP853 with two terminal events, the ground (z = 0
-falling) and the line (x = its distance). A release temperature is feasible
+falling) and the line (x = its distance): tests/reference_flight.py. A release temperature is feasible
 when the line comes first and the balloon is at least height + margin
 there. Nothing of launchopt is used but the scenario's numbers.
 """
@@ -16,11 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import launchopt
-import reference_model as ref_model
 from launchopt.obstacles import Obstacle
+from reference_flight import flight_until
 
 ROOT = Path(__file__).resolve().parents[1]
 KNOT = 1852.0 / 3600.0
@@ -34,29 +33,10 @@ def _scenario(wind: float, distance: float = 150.0, height: float = 15.0, obstac
 
 def _reference_feasible(scenario, temperature: float, cap: float) -> bool:
     """Feasible: no ground contact before the last obstacle is passed, and height + margin over every span."""
-    b, site = scenario.balloon, scenario.site
-    c = ref_model.coefficients(b.envelope_volume, b.inert_mass, b.envelope_diameter, b.lift_coefficient, b.drag_coefficient_lateral,
-                               b.drag_coefficient_vertical, b.virtual_mass_coefficient, site.pressure, site.temperature, temperature,
-                               site.gravity, site.gas_constant)
-    w = scenario.wind.speed
-    if ref_model.launch_acceleration(c, w) <= 0.0:
-        return False  # no lift-off: z >= 0 after release needs a positive push at release
-    end = max(o.far_edge for o in scenario.obstacles)
-
-    def ground(t, y):
-        return y[2] if t > 0.0 else 1.0
-
-    def passed(t, y):
-        return y[0] - end
-
-    ground.terminal, ground.direction = True, -1.0
-    passed.terminal, passed.direction = True, 1.0
-    sol = solve_ivp(ref_model.rhs(c, w), (0.0, cap), [0.0, w, 0.0, 0.0], method="DOP853", rtol=1e-11, atol=1e-11,
-                    events=[ground, passed], dense_output=True)
-    if sol.t_events[1].size == 0 or (sol.t_events[0].size and sol.t_events[0][0] < sol.t_events[1][0]):
+    flight = flight_until(scenario, temperature, max(o.far_edge for o in scenario.obstacles), cap)
+    if flight is None:
         return False
-    t = np.linspace(0.0, sol.t_events[1][0], 100001)
-    x, _, z, _ = sol.sol(t)
+    x, z = flight
     for obstacle in scenario.obstacles:
         required = obstacle.height + scenario.clearance.margin
         over = (x >= obstacle.distance) & (x <= obstacle.far_edge)

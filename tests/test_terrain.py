@@ -2,7 +2,7 @@
 
 Reference: a bisection over the release temperature on the paper's equations written again in
 numpy (tests/reference_model.py), integrated by SciPy's DOP853 with two terminal events, the
-ground (z = 0 falling) and the terrain's last point (x = its distance). A release temperature is
+ground (z = 0 falling) and the terrain's last point (x = its distance): tests/reference_flight.py. A release temperature is
 feasible when the last point comes first and the balloon is at least h(x) + margin over the whole
 span, h linear between the points, checked on 100,001 dense-output samples and at every point.
 Nothing of launchopt is used but the scenario's numbers (the pattern of tests/test_horizon_auto.py).
@@ -16,13 +16,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import launchopt
-import reference_model as ref_model
 from launchopt import ScenarioError
 from launchopt.errors import ParameterError
 from launchopt.obstacles import ClearanceRequirement, Obstacle, Terrain
+from reference_flight import flight_until
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "problems" / "terrain_ridge_min_temperature.yaml"
@@ -38,31 +37,14 @@ def _scenario(wind: float, terrain: Terrain):
     return dataclasses.replace(base, wind=dataclasses.replace(base.wind, speed=wind), obstacles=(terrain,))
 
 
-def _reference_feasible(scenario, temperature: float, cap: float = 600.0) -> bool:
-    b, site = scenario.balloon, scenario.site
-    c = ref_model.coefficients(b.envelope_volume, b.inert_mass, b.envelope_diameter, b.lift_coefficient, b.drag_coefficient_lateral,
-                               b.drag_coefficient_vertical, b.virtual_mass_coefficient, site.pressure, site.temperature, temperature,
-                               site.gravity, site.gas_constant)
-    w = scenario.wind.speed
-    if ref_model.launch_acceleration(c, w) <= 0.0:
-        return False
+def _reference_feasible(scenario, temperature: float) -> bool:
     (terrain,) = scenario.obstacles
     distances, heights = np.array(terrain.distances), np.array(terrain.heights)
-    margin = scenario.clearance.margin
-
-    def ground(t, y):
-        return y[2] if t > 0.0 else 1.0
-
-    def passed(t, y):
-        return y[0] - distances[-1]
-
-    ground.terminal, ground.direction = True, -1.0
-    passed.terminal, passed.direction = True, 1.0
-    sol = solve_ivp(ref_model.rhs(c, w), (0.0, cap), [0.0, w, 0.0, 0.0], method="DOP853", rtol=1e-11, atol=1e-11,
-                    events=[ground, passed], dense_output=True)
-    if sol.t_events[1].size == 0 or (sol.t_events[0].size and sol.t_events[0][0] < sol.t_events[1][0]):
+    flight = flight_until(scenario, temperature, distances[-1])
+    if flight is None:
         return False
-    x, _, z, _ = sol.sol(np.linspace(0.0, sol.t_events[1][0], 100001))
+    x, z = flight
+    margin = scenario.clearance.margin
     over = (x >= distances[0]) & (x <= distances[-1])
     slack = z[over] - np.interp(x[over], distances, heights) - margin
     at_points = np.interp(distances, x, z) - heights - margin
