@@ -2,7 +2,8 @@
 
 - :func:`read_limited` opens the file, refuses anything but a regular file
   (``/dev/zero``, a FIFO, a directory: without blocking) and reads at most
-  the limit + 1 bytes, so a file is never read past its limit.
+  the limit + 1 bytes, so a file is never read past its limit
+  (:mod:`launchopt.reading`, shared with the flight-log reader).
 - The loader refuses aliases (no alias bombs), duplicate keys, control
   characters (a NUL byte) and nesting deeper than :data:`MAX_DEPTH` levels.
 - Numbers follow YAML 1.2's core schema: decimal only. The YAML 1.1 forms
@@ -14,15 +15,14 @@
 
 from __future__ import annotations
 
-import os
 import re
-import stat
 from pathlib import Path
 from typing import Any, Callable
 
 import yaml
 
 from .errors import ScenarioError
+from .reading import Refusals, read_bounded
 
 __all__ = ["read_yaml", "read_limited", "MAX_FILE_BYTES", "MAX_DEPTH"]
 
@@ -34,7 +34,6 @@ _FLOAT = re.compile(
     r"^[-+]?(?:(?:[0-9]+\.[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[0-9]+[eE][-+]?[0-9]+)$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"
 )
 _NOT_PRINTABLE = re.compile("[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
-_KINDS = {stat.S_IFDIR: "a directory", stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device", stat.S_IFIFO: "a FIFO (named pipe)", stat.S_IFSOCK: "a socket"}
 
 
 class _LongNumber(str):
@@ -116,40 +115,10 @@ _StrictLoader.add_constructor("tag:yaml.org,2002:float", _StrictLoader.construct
 def read_limited(path: str | Path, limit: int, what: str = "a scenario file", error: Callable[..., Exception] = ScenarioError) -> bytes:
     """The bytes of a regular file of at most ``limit`` bytes, read without ever reading more.
 
-    The file is opened without blocking (a FIFO without a writer does not
-    hang), checked with ``fstat`` to be a regular file, and read up to
-    ``limit + 1`` bytes. Every failure is ``error(message, path)``.
+    The bounded reader of :mod:`launchopt.reading` (a FIFO does not hang; at
+    most ``limit + 1`` bytes are read). Every failure is ``error(message, path)``.
     """
-    path = Path(path)
-    flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
-    try:
-        fd = os.open(path, flags)
-    except FileNotFoundError:
-        raise error("file not found", path) from None
-    except IsADirectoryError:
-        raise error(f"expected {what}, got a directory", path) from None
-    except OSError as exc:
-        raise error(f"cannot read the file: {exc.strerror}", path) from exc
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise error(f"expected {what}, got {_KINDS.get(stat.S_IFMT(info.st_mode), 'not a regular file')}", path)
-        if info.st_size > limit:
-            raise error(f"expected {what} of at most {limit} bytes, got {info.st_size} bytes", path)
-        chunks, size = [], 0
-        while size <= limit:
-            chunk = os.read(fd, limit + 1 - size)
-            if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-    except OSError as exc:
-        raise error(f"cannot read the file: {exc.strerror}", path) from exc
-    finally:
-        os.close(fd)
-    if size > limit:
-        raise error(f"expected {what} of at most {limit} bytes, got more", path)
-    return b"".join(chunks)
+    return read_bounded(path, limit, Refusals(error, what=what, sized=what, grew="got more"))
 
 
 def read_yaml(path: str | Path) -> Any:

@@ -18,9 +18,7 @@ reads through :func:`read_text` (bounded: a regular file of at most
 from __future__ import annotations
 
 import math
-import os
 import re
-import stat
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -28,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LaunchoptError
+from ..reading import Refusals, read_bounded
 
 __all__ = ["LogError", "LogFormat", "AltitudeKind", "FlightLog", "read_log", "read_bytes_bounded", "read_text", "text_lines",
            "parse_number", "MAX_FILE_BYTES"]
@@ -137,8 +136,9 @@ def _shown(text: str, limit: int = 40) -> str:
     return repr(text if len(text) <= limit else text[:limit] + "...")
 
 
-_FILE_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
-               (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+#: How a flight log is refused (the reading itself is :func:`launchopt.reading.read_bounded`).
+_LOG_REFUSALS = Refusals(LogError, what="a regular log file", sized="a log", grew="but it grew past that while being read",
+                         cannot_open="cannot open the file")
 
 
 def read_bytes_bounded(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
@@ -146,40 +146,10 @@ def read_bytes_bounded(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
 
     The file is opened without blocking (a FIFO does not hang), checked with
     ``fstat`` to be a regular file no larger than the limit, and read for at
-    most ``limit + 1`` bytes (a file growing while it is read is refused too).
+    most ``limit + 1`` bytes (a file growing while it is read is refused too),
+    by :func:`launchopt.reading.read_bounded`.
     """
-    path = Path(path)
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
-    try:
-        descriptor = os.open(path, flags)
-    except FileNotFoundError:
-        raise LogError("file not found", path) from None
-    except IsADirectoryError:
-        raise LogError("expected a regular log file, got a directory", path) from None
-    except OSError as exc:
-        raise LogError(f"cannot open the file: {exc.strerror}", path) from None
-    try:
-        info = os.fstat(descriptor)
-        if not stat.S_ISREG(info.st_mode):
-            kind = next((name for test, name in _FILE_KINDS if test(info.st_mode)), "not a regular file")
-            raise LogError(f"expected a regular log file, got {kind}", path)
-        if info.st_size > limit:
-            raise LogError(f"expected a log of at most {limit} bytes, got {info.st_size} bytes", path)
-        os.set_blocking(descriptor, True)
-        chunks, size = [], 0
-        while size <= limit:
-            chunk = os.read(descriptor, min(limit + 1 - size, 1 << 24))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-    except OSError as exc:
-        raise LogError(f"cannot read the file: {exc.strerror}", path) from None
-    finally:
-        os.close(descriptor)
-    if size > limit:
-        raise LogError(f"expected a log of at most {limit} bytes, but it grew past that while being read", path)
-    return b"".join(chunks)
+    return read_bounded(path, limit, _LOG_REFUSALS)
 
 
 def read_text(path: str | Path) -> str:
