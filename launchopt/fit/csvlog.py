@@ -136,7 +136,7 @@ def read_csv_log(path: str | Path) -> FlightLog:
     Parameters
     ----------
     path : str or Path
-        The file.
+        The CSV file: a header line naming the columns, then one fix a line.
 
     Returns
     -------

@@ -127,7 +127,7 @@ def read_gpx_log(path: str | Path) -> FlightLog:
     Parameters
     ----------
     path : str or Path
-        The file.
+        The GPX 1.0 or 1.1 file; its ``<trkpt>`` elements are read.
 
     Returns
     -------
