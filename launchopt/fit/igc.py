@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import datetime as dt
 import re
+from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 
@@ -114,6 +115,82 @@ def _date(record: str, path: Path, line: int) -> dt.date:
         raise LogError(f"expected a date DDMMYY, got {record[5:]!r}", path, line, "date") from None
 
 
+def _altitude_choice(altitude: IgcAltitude | str) -> IgcAltitude:
+    try:
+        return IgcAltitude(altitude)
+    except ValueError:
+        raise ValueError(f"igc_altitude: expected one of {', '.join(a.value for a in IgcAltitude)}, got {altitude!r}") from None
+
+
+@dataclass
+class _Records:
+    """What the records of an IGC file said: the valid fixes in increasing time, the date, what was skipped."""
+
+    fixes: list[dict] = field(default_factory=list)
+    date: dt.date | None = None
+    invalid: int = 0  #: B fixes marked V (no 3-D fix)
+    repeated: int = 0  #: B fixes repeating the time of the previous one
+    day_offset: float = 0.0  #: Added to the B times after a pass through midnight UTC. [s]
+
+    def add(self, fix: dict, record: str, path: Path, line: int) -> None:
+        """Keep a valid fix after the last one; count one marked V or repeating its time; refuse time going backwards."""
+        if not fix["valid"]:
+            self.invalid += 1
+            return
+        fix["time"] += self.day_offset
+        last = self.fixes[-1] if self.fixes else None
+        if last is not None and fix["time"] < last["time"] - 43200.0:  # earlier by more than 12 h: midnight UTC
+            self.day_offset += 86400.0
+            fix["time"] += 86400.0
+        if last is not None and fix["time"] <= last["time"]:
+            if fix["time"] == last["time"]:
+                self.repeated += 1
+                return
+            raise LogError(f"expected a time after the fix at line {last['line']}, got {record[1:7]}", path, line, "time")
+        self.fixes.append(fix)
+
+    def notes(self) -> list[str]:
+        notes = []
+        if self.invalid:
+            notes.append(f"skipped {self.invalid} B fix(es) marked V (no 3-D fix)")
+        if self.repeated:
+            notes.append(f"skipped {self.repeated} B fix(es) repeating the time of the previous one")
+        return notes
+
+
+def _read_records(path: Path) -> _Records:
+    """The I (extensions), date and B records of the file, in order; other records are ignored."""
+    records, extensions = _Records(), {}
+    for number, raw in text_lines(read_text(path)):
+        record = raw.rstrip("\r\n ")
+        if record.startswith("I"):
+            extensions = _extensions(record, path, number)
+        elif record.startswith("HFDTE") or record.startswith("HPDTE"):
+            records.date = _date("HFDTE" + record[5:], path, number)
+        elif record.startswith("B"):
+            records.add(_fix(record, path, number, extensions), record, path, number)
+    return records
+
+
+def _altitudes(fixes: list[dict], altitude: IgcAltitude, notes: list[str]) -> tuple[np.ndarray, AltitudeKind]:
+    """The altitudes chosen by ``altitude`` and their kind; with ``auto``, a note saying which."""
+    pressure = np.array([f["pressure"] for f in fixes])
+    use_pressure = altitude is IgcAltitude.PRESSURE or (altitude is IgcAltitude.AUTO and np.any(pressure != 0.0))
+    if altitude is IgcAltitude.AUTO:
+        notes.append("altitude: pressure altitude of the B records" if use_pressure else "altitude: GNSS (the pressure altitude is zero throughout)")
+    if use_pressure:
+        return pressure, AltitudeKind.PRESSURE
+    return np.array([f["gnss"] for f in fixes]), AltitudeKind.ELEVATION
+
+
+def _start_time(date: dt.date | None, seconds: float) -> str | None:
+    """UTC time (ISO 8601, ``Z``) ``seconds`` after the start of ``date``; None without a date."""
+    if date is None:
+        return None
+    first = dt.datetime.combine(date, dt.time(), tzinfo=dt.timezone.utc) + dt.timedelta(seconds=seconds)
+    return first.isoformat().replace("+00:00", "Z")
+
+
 def read_igc_log(path: str | Path, altitude: IgcAltitude | str = IgcAltitude.AUTO) -> FlightLog:
     """Read the B fixes of an IGC file.
 
@@ -138,57 +215,23 @@ def read_igc_log(path: str | Path, altitude: IgcAltitude | str = IgcAltitude.AUT
         backwards, or fewer than two valid fixes.
     """
     path = Path(path)
-    try:
-        altitude = IgcAltitude(altitude)
-    except ValueError:
-        raise ValueError(f"igc_altitude: expected one of {', '.join(a.value for a in IgcAltitude)}, got {altitude!r}") from None
-    fixes, extensions, date, invalid, repeated, day_offset = [], {}, None, 0, 0, 0.0
-    for number, raw in text_lines(read_text(path)):
-        record = raw.rstrip("\r\n ")
-        if record.startswith("I"):
-            extensions = _extensions(record, path, number)
-        elif record.startswith("HFDTE") or record.startswith("HPDTE"):
-            date = _date("HFDTE" + record[5:], path, number)
-        elif record.startswith("B"):
-            fix = _fix(record, path, number, extensions)
-            if not fix["valid"]:
-                invalid += 1
-                continue
-            fix["time"] += day_offset
-            if fixes and fix["time"] < fixes[-1]["time"] - 43200.0:
-                day_offset += 86400.0
-                fix["time"] += 86400.0
-            if fixes and fix["time"] <= fixes[-1]["time"]:
-                if fix["time"] == fixes[-1]["time"]:
-                    repeated += 1
-                    continue
-                raise LogError(f"expected a time after the fix at line {fixes[-1]['line']}, got {record[1:7]}", path, number, "time")
-            fixes.append(fix)
+    altitude = _altitude_choice(altitude)
+    records = _read_records(path)
+    fixes = records.fixes
     if len(fixes) < 2:
-        raise LogError(f"expected at least 2 valid B fixes, got {len(fixes)} ({invalid} without a 3-D fix)", path)
-    notes = []
-    if invalid:
-        notes.append(f"skipped {invalid} B fix(es) marked V (no 3-D fix)")
-    if repeated:
-        notes.append(f"skipped {repeated} B fix(es) repeating the time of the previous one")
-    pressure = np.array([f["pressure"] for f in fixes])
-    use_pressure = altitude is IgcAltitude.PRESSURE or (altitude is IgcAltitude.AUTO and np.any(pressure != 0.0))
-    if altitude is IgcAltitude.AUTO:
-        notes.append("altitude: pressure altitude of the B records" if use_pressure else "altitude: GNSS (the pressure altitude is zero throughout)")
-    start_time = None
-    if date is not None:
-        first = dt.datetime.combine(date, dt.time(), tzinfo=dt.timezone.utc) + dt.timedelta(seconds=fixes[0]["time"])
-        start_time = first.isoformat().replace("+00:00", "Z")
+        raise LogError(f"expected at least 2 valid B fixes, got {len(fixes)} ({records.invalid} without a 3-D fix)", path)
+    notes = records.notes()
+    values, kind = _altitudes(fixes, altitude, notes)
     t0 = fixes[0]["time"]
     return FlightLog(
         source=str(path),
         format=LogFormat.IGC,
         time=np.array([f["time"] - t0 for f in fixes]),
-        altitude=pressure if use_pressure else np.array([f["gnss"] for f in fixes]),
-        altitude_kind=AltitudeKind.PRESSURE if use_pressure else AltitudeKind.ELEVATION,
+        altitude=values,
+        altitude_kind=kind,
         line_numbers=np.array([f["line"] for f in fixes]),
         latitude=np.array([f["lat"] for f in fixes]),
         longitude=np.array([f["lon"] for f in fixes]),
-        start_time=start_time,
+        start_time=_start_time(records.date, t0),
         notes=tuple(notes),
     )
