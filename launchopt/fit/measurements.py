@@ -136,6 +136,48 @@ def _heights(log: FlightLog, keep: np.ndarray, launch_elevation: float | None, a
     return altitude - altitude[0]
 
 
+def _window(log: FlightLog, start: float, stop: float, max_span: float, notes: list) -> np.ndarray:
+    """Which fixes are kept: from the release ``start`` to ``stop`` (log times), and within ``max_span`` of the release."""
+    keep = (log.time >= start - 1e-9) & (log.time <= stop + 1e-9)
+    if np.count_nonzero(keep) < 2:
+        raise LogError(f"expected at least 2 fixes between the release at {start:g} s and the end at {stop:g} s (log time), got {np.count_nonzero(keep)}", log.source)
+    dropped_before = int(np.count_nonzero(log.time < start - 1e-9))
+    if dropped_before:
+        notes.append(f"dropped {dropped_before} fix(es) before the release at log time {start:g} s")
+    window = np.nonzero(keep)[0]
+    beyond = span_note(log.time[window] - start, log.line_numbers[window], log.source, max_span)
+    if beyond is not None:
+        notes.append(beyond)
+        keep[window[span_count(log.time[window] - start, max_span):]] = False
+    return keep
+
+
+def _distances(log: FlightLog, keep: np.ndarray, notes: list) -> tuple[np.ndarray, float | None, float | None]:
+    """Downwind distance of the kept fixes, with the mean track's bearing and cross-track RMS (None for a distance column)."""
+    if log.distance is not None:
+        return log.distance[keep], None, None
+    lat, lon = log.latitude[keep], log.longitude[keep]
+    east, north = local_east_north(lat, lon, lat[0], lon[0])
+    track = mean_track(east, north)
+    distance, bearing, cross = track.along, track.bearing, track.cross_track_rms
+    notes.append(f"track: mean direction {bearing:.1f} deg from north (wind from {(bearing + 180.0) % 360.0:.0f} deg), cross-track RMS {cross:.2f} m")
+    if abs(distance[-1]) < 3.0 * max(cross, 1e-3):
+        notes.append("the track has no clear direction (the balloon hardly moved horizontally): the distance is mostly GPS noise")
+    return distance, bearing, cross
+
+
+def _burner_steps(log: FlightLog, keep: np.ndarray, time: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The logged burner fraction as a step function of time since release (None, None without a burner column)."""
+    if log.burner_fraction is None:
+        return None, None
+    values = log.burner_fraction[keep]
+    if time[0] > 0.0:  # released between two fixes: the burner of the fix before the release
+        first = int(np.nonzero(keep)[0][0])
+        before = log.burner_fraction[first - 1] if first > 0 else values[0]
+        return np.concatenate([[0.0], time]), np.concatenate([[before], values])
+    return time, values
+
+
 def measurements_from_log(
     log: FlightLog,
     release_time: float | None = None,
@@ -186,43 +228,15 @@ def measurements_from_log(
     """
     notes = list(log.notes)
     start = log.time[0] if release_time is None else float(release_time)
-    stop = np.inf if end_time is None else float(end_time)
-    keep = (log.time >= start - 1e-9) & (log.time <= stop + 1e-9)
-    if np.count_nonzero(keep) < 2:
-        raise LogError(f"expected at least 2 fixes between the release at {start:g} s and the end at {stop:g} s (log time), got {np.count_nonzero(keep)}", log.source)
-    dropped_before = int(np.count_nonzero(log.time < start - 1e-9))
-    if dropped_before:
-        notes.append(f"dropped {dropped_before} fix(es) before the release at log time {start:g} s")
-    window = np.nonzero(keep)[0]
-    beyond = span_note(log.time[window] - start, log.line_numbers[window], log.source, max_span)
-    if beyond is not None:
-        notes.append(beyond)
-        keep[window[span_count(log.time[window] - start, max_span):]] = False
+    keep = _window(log, start, np.inf if end_time is None else float(end_time), max_span, notes)
     time = log.time[keep] - start
     time[np.abs(time) < 1e-9] = 0.0
-    bearing = cross = None
-    if log.distance is not None:
-        distance = log.distance[keep]
-    else:
-        lat, lon = log.latitude[keep], log.longitude[keep]
-        east, north = local_east_north(lat, lon, lat[0], lon[0])
-        track = mean_track(east, north)
-        distance, bearing, cross = track.along, track.bearing, track.cross_track_rms
-        notes.append(f"track: mean direction {bearing:.1f} deg from north (wind from {(bearing + 180.0) % 360.0:.0f} deg), cross-track RMS {cross:.2f} m")
-        if abs(distance[-1]) < 3.0 * max(cross, 1e-3):
-            notes.append("the track has no clear direction (the balloon hardly moved horizontally): the distance is mostly GPS noise")
+    distance, bearing, cross = _distances(log, keep, notes)
     height = _heights(log, keep, launch_elevation, ambient_temperature, notes)
     # GPS positions and altitudes carry a slowly drifting error: over a launch, an unknown offset.
     # So does a zero taken from the log's own first fix. A CSV distance/altitude log states its zeros.
     gps = log.has_lat_lon
-    height_unknown = gps or log.altitude_kind is not AltitudeKind.ABOVE_LAUNCH
-    burner_times = burner_values = None
-    if log.burner_fraction is not None:
-        burner_times, burner_values = time, log.burner_fraction[keep]
-        if time[0] > 0.0:  # released between two fixes: the burner of the fix before the release
-            first = int(np.nonzero(keep)[0][0])
-            before = log.burner_fraction[first - 1] if first > 0 else burner_values[0]
-            burner_times, burner_values = np.concatenate([[0.0], time]), np.concatenate([[before], burner_values])
+    burner_times, burner_values = _burner_steps(log, keep, time)
     return Measurements(
         time=time,
         distance=distance,
@@ -231,7 +245,7 @@ def measurements_from_log(
         burner_times=burner_times,
         burner_values=burner_values,
         distance_offset_unknown=gps,
-        height_offset_unknown=height_unknown,
+        height_offset_unknown=gps or log.altitude_kind is not AltitudeKind.ABOVE_LAUNCH,
         source=log.source,
         line_numbers=log.line_numbers[keep],
         track_bearing=bearing,
