@@ -280,6 +280,37 @@ def _converged(raw: RawSolution, jacobian: np.ndarray, residual: np.ndarray, con
     return False, f"Ipopt did not converge: {raw.status}"
 
 
+def _note_added_offsets(problem: FitProblem, free, notes: list) -> None:
+    """A note naming the offsets the problem estimates without being asked (GPS fixes, zeros taken from the log)."""
+    requested = {f.name if isinstance(f, FreeParameter) else str(f).partition("=")[0].strip()
+                 for f in (free.split(",") if isinstance(free, str) else free)}
+    added = [f.name for f in problem.free if f.spec.kind == "offset" and f.name not in requested]
+    if added:
+        notes.append(f"also estimated: {', '.join(added)} (GPS fixes, or a zero taken from the log, carry an unknown offset)")
+
+
+def _check_enough_values(problem: FitProblem, measurements: Measurements) -> None:
+    """ParameterError unless there are more measured values than free parameters."""
+    n_values = sum(np.count_nonzero(np.isfinite(measurements.values(c))) for c in problem.channels)
+    if n_values <= len(problem.free):
+        raise ParameterError("free", f"expected more measured values ({n_values}) than free parameters ({len(problem.free)})")
+
+
+def _prior_sigma(sigma: Mapping[Channel | str, float] | None, channels) -> dict[Channel, float]:
+    """The prior standard deviation of each channel: as given, else :data:`DEFAULT_SIGMA`. [SI]"""
+    prior = {Channel(k): float(v) for k, v in (sigma or {}).items()}
+    return {c: prior.get(c, DEFAULT_SIGMA[c]) for c in channels}
+
+
+def _fitted_scenario(scenario: Scenario, values: Mapping[str, float], notes: list) -> Scenario | None:
+    """The scenario with the estimates, or None (and a note) when they do not make a valid one."""
+    try:
+        return scenario_with(scenario, values)
+    except (LaunchoptError, ValueError) as exc:
+        notes.append(f"the estimates do not make a valid scenario: {exc}")
+        return None
+
+
 def fit_measurements(
     scenario: Scenario,
     measurements: Measurements,
@@ -322,17 +353,10 @@ def fit_measurements(
     measurements = fit_window(measurements, settings.max_span, settings.shooting.node_spacing)  # bounded in size
     notes = list(measurements.notes)
     problem = problem or fit_problem_for(scenario, measurements, free, settings)
-    requested = {f.name if isinstance(f, FreeParameter) else str(f).partition("=")[0].strip()
-                 for f in (free.split(",") if isinstance(free, str) else free)}
-    added = [f.name for f in problem.free if f.spec.kind == "offset" and f.name not in requested]
-    if added:
-        notes.append(f"also estimated: {', '.join(added)} (GPS fixes, or a zero taken from the log, carry an unknown offset)")
+    _note_added_offsets(problem, free, notes)
     channels = problem.channels
-    n_values = sum(np.count_nonzero(np.isfinite(measurements.values(c))) for c in channels)
-    if n_values <= len(problem.free):
-        raise ParameterError("free", f"expected more measured values ({n_values}) than free parameters ({len(problem.free)})")
-    prior = {Channel(k): float(v) for k, v in (sigma or {}).items()}
-    raw, sigma_used = _solve(problem, scenario, measurements, {c: prior.get(c, DEFAULT_SIGMA[c]) for c in channels}, settings, notes)
+    _check_enough_values(problem, measurements)
+    raw, sigma_used = _solve(problem, scenario, measurements, _prior_sigma(sigma, channels), settings, notes)
     states, residual, jacobian = problem.shoot(scenario, raw.values, measurements, sigma_used)
     nominal_states, _, _ = problem.shoot(scenario, {}, measurements, sigma_used)  # the logged burner, the scenario's values
     mask = np.concatenate([np.isfinite(measurements.values(c)) for c in channels])
@@ -344,11 +368,7 @@ def fit_measurements(
     measured, fitted, rms, lag1 = _channels(problem, raw, states, residual, measurements, settings, notes)
     _check_solution(problem, states, estimates, notes)
     continuity = float(np.max(np.abs((raw.node_states - states) / problem.state_scale)))
-    try:
-        fitted_scenario = scenario_with(scenario, raw.values)
-    except (LaunchoptError, ValueError) as exc:
-        fitted_scenario = None
-        notes.append(f"the estimates do not make a valid scenario: {exc}")
+    fitted_scenario = _fitted_scenario(scenario, raw.values, notes)
     success, message = _converged(raw, jacobian[mask], residual[mask], continuity)
     resim = _resimulate(fitted_scenario, states, problem.node_times, problem.model, measurements) if settings.verify and success else {"done": False}
     return FitResult(
