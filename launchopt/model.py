@@ -233,6 +233,88 @@ def model_options(scenario: Scenario, smooth_abs: float = 0.0, ground: bool = Fa
     return ModelOptions(wind_profile=scenario.wind.profile, thermal=scenario.thermal.model, ground=ground, smooth_abs=smooth_abs)
 
 
+def _equations(state: dict, burner_fraction, par: dict, options: ModelOptions) -> tuple[dict, dict]:
+    """The outputs by name (:data:`OUTPUT_NAMES`) and the derivative of each state by name, as expressions.
+
+    Eqs. (1)-(4), written out in :func:`build_model`'s Notes.
+    """
+    eps = options.smooth_abs
+    slip, vz, z = state["u"], state["vz"], state["z"]
+    abs_slip = ca.sqrt(slip * slip + eps * eps) if eps > 0.0 else ca.fabs(slip)
+    y = _masses(state["Tg"], par, abs_slip)
+    w = wind_profiles.speed_expression(options.wind_profile, z, par)
+    y["wind_speed"], y["ground_speed"] = w, w - slip
+    y.update(_forces(slip, vz, par, y, abs_slip, eps))
+    ground_accel, friction_accel = _ground(z, vz, y["ground_speed"], par, options.ground)
+    y["accel_x"] = y["drag_lateral"] / y["inertial_mass"] - friction_accel
+    y["accel_z"] = (y["static_lift"] - y["inert_weight"] + y["aero_lift"] + y["drag_vertical"]) / y["inertial_mass"] + ground_accel
+    y["excess_lift"] = y["static_lift"] + y["aero_lift"] - y["inert_weight"]
+    y["climb_angle"] = ca.atan2(vz, y["ground_speed"])
+    y["ground_force"] = ground_accel * y["inertial_mass"]
+    y["heat_input"], y["heat_loss"], temperature_rate = _heat(state["Tg"], burner_fraction, par, abs_slip, y["gas_mass"], options.thermal)
+    xdot = {
+        "x": y["ground_speed"],
+        "u": ca.jacobian(w, z) * vz - y["accel_x"],  # (dw/dz) v_z - ...
+        "z": vz,
+        "vz": y["accel_z"],
+        "Tg": temperature_rate,
+        "fuel_mass": burner_fraction * par["burner_power"] / par["fuel_heating_value"],
+    }
+    return y, xdot
+
+
+def _masses(tg, par: dict, abs_slip) -> dict:
+    """Envelope volume after distortion, air and gas densities, gas and inertial mass (Eq. 1)."""
+    # Distortion never takes more than half the volume (the scenario check bounds it at the
+    # wind at release; this floor holds for winds that grow with height too).
+    volume = par["envelope_volume"] * ca.fmax(0.5, 1.0 - par["volume_loss_per_slip"] * abs_slip)
+    rho_a = air_density(par["ambient_pressure"], par["ambient_temperature"], par["gas_constant"])
+    rho_g = air_density(par["ambient_pressure"], tg, par["gas_constant"])
+    gas_mass = rho_g * volume
+    inertial_mass = gas_mass + par["virtual_mass_coefficient"] * rho_a * volume + par["inert_mass"]
+    return {"volume": volume, "air_density": rho_a, "gas_density": rho_g, "gas_mass": gas_mass, "inertial_mass": inertial_mass}
+
+
+def _forces(slip, vz, par: dict, y: dict, abs_slip, eps: float) -> dict:
+    """Static and aerodynamic lift, inert weight and the drags, with the distorted coefficients (Eqs. 3-4). [N]"""
+    lift_coefficient = par["lift_coefficient"] + par["lift_per_slip"] * abs_slip
+    drag_lateral_coefficient = par["drag_coefficient_lateral"] + par["lateral_drag_per_slip"] * abs_slip
+    drag_vertical_coefficient = par["drag_coefficient_vertical"] + par["vertical_drag_per_slip"] * abs_slip
+    area = np.pi * par["envelope_diameter"] ** 2 / 4.0
+    rho_a = y["air_density"]
+    dynamic_pressure_area = 0.5 * rho_a * area
+    return {
+        "static_lift": par["gravity"] * y["volume"] * (rho_a - y["gas_density"]),
+        "inert_weight": par["inert_mass"] * par["gravity"],
+        "aero_lift": dynamic_pressure_area * lift_coefficient * slip * slip,
+        "drag_lateral": dynamic_pressure_area * drag_lateral_coefficient * _signed_square(slip, eps),
+        "drag_vertical": -dynamic_pressure_area * drag_vertical_coefficient * _signed_square(vz, eps),
+    }
+
+
+def _ground(z, vz, ground_speed, par: dict, enabled: bool) -> tuple:
+    """Accelerations of the penalty ground model below z = 0: the push up and the friction along x (zero without it). [m/s^2]"""
+    if not enabled:
+        return 0.0 * z, 0.0 * z
+    omega = 2.0 * np.pi * par["ground_frequency"]
+    push = ca.fmax(0.0, -omega**2 * z - 2.0 * par["ground_damping_ratio"] * omega * vz)
+    ground_accel = ca.if_else(z < 0.0, push, 0.0)
+    return ground_accel, par["ground_friction"] * ground_accel * ca.tanh(ground_speed / 0.05)
+
+
+def _heat(tg, burner_fraction, par: dict, abs_slip, gas_mass, thermal: ThermalModel) -> tuple:
+    """Burner heat input and envelope heat loss [W], and dTg/dt [K/s] (zero for the frozen model)."""
+    heat_input = par["burner_efficiency"] * burner_fraction * par["burner_power"]
+    heat_transfer = par["heat_loss_coefficient"] + par["heat_loss_per_slip"] * abs_slip
+    ta = par["ambient_temperature"]
+    heat_loss = par["envelope_area"] * (heat_transfer * (tg - ta) + par["emissivity"] * STEFAN_BOLTZMANN * (tg**4 - ta**4))
+    if thermal is ThermalModel.OPEN_ENVELOPE:
+        rate = (heat_input - heat_loss) / (gas_mass * par["specific_heat"])
+    else:
+        rate = 0.0 * tg
+    return heat_input, heat_loss, rate
+
+
 @functools.lru_cache(maxsize=None)
 def build_model(options: ModelOptions = ModelOptions()) -> Model:
     """Build the liftoff model once (cached per ``options``).
@@ -257,89 +339,15 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
     out leaves at T_g; cold-air ingestion on re-inflation is neglected).
     Fuel: d m_fuel / dt = q P / H (P: installed rated power, H: heating value).
     """
-    profile = options.wind_profile
-    parameter_names = BASE_PARAMETER_NAMES + wind_profiles.parameter_names(profile)
+    parameter_names = BASE_PARAMETER_NAMES + wind_profiles.parameter_names(options.wind_profile)
     x = ca.SX.sym("x", len(STATE_NAMES))
     u = ca.SX.sym("u", len(CONTROL_NAMES))
     p = ca.SX.sym("p", len(parameter_names))
-    s = dict(zip(STATE_NAMES, ca.vertsplit(x)))
+    state = dict(zip(STATE_NAMES, ca.vertsplit(x)))
     par = dict(zip(parameter_names, ca.vertsplit(p)))
-    eps = options.smooth_abs
-    slip, vz, tg = s["u"], s["vz"], s["Tg"]
-    abs_slip = ca.sqrt(slip * slip + eps * eps) if eps > 0.0 else ca.fabs(slip)
-
-    # Distortion never takes more than half the volume (the scenario check bounds it at the
-    # wind at release; this floor holds for winds that grow with height too).
-    volume = par["envelope_volume"] * ca.fmax(0.5, 1.0 - par["volume_loss_per_slip"] * abs_slip)
-    lift_coefficient = par["lift_coefficient"] + par["lift_per_slip"] * abs_slip
-    drag_lateral_coefficient = par["drag_coefficient_lateral"] + par["lateral_drag_per_slip"] * abs_slip
-    drag_vertical_coefficient = par["drag_coefficient_vertical"] + par["vertical_drag_per_slip"] * abs_slip
-    area = np.pi * par["envelope_diameter"] ** 2 / 4.0
-    rho_a = air_density(par["ambient_pressure"], par["ambient_temperature"], par["gas_constant"])
-    rho_g = air_density(par["ambient_pressure"], tg, par["gas_constant"])
-    gas_mass = rho_g * volume
-    inertial_mass = gas_mass + par["virtual_mass_coefficient"] * rho_a * volume + par["inert_mass"]
-
-    w = wind_profiles.speed_expression(profile, s["z"], par)
-    dw_dz = ca.jacobian(w, s["z"])
-    ground_speed = w - slip
-    dynamic_pressure_area = 0.5 * rho_a * area
-    static_lift = par["gravity"] * volume * (rho_a - rho_g)
-    inert_weight = par["inert_mass"] * par["gravity"]
-    aero_lift = dynamic_pressure_area * lift_coefficient * slip * slip
-    drag_lateral = dynamic_pressure_area * drag_lateral_coefficient * _signed_square(slip, eps)
-    drag_vertical = -dynamic_pressure_area * drag_vertical_coefficient * _signed_square(vz, eps)
-
-    if options.ground:
-        omega = 2.0 * np.pi * par["ground_frequency"]
-        push = ca.fmax(0.0, -omega**2 * s["z"] - 2.0 * par["ground_damping_ratio"] * omega * vz)
-        ground_accel = ca.if_else(s["z"] < 0.0, push, 0.0)
-        friction_accel = par["ground_friction"] * ground_accel * ca.tanh(ground_speed / 0.05)
-    else:
-        ground_accel = 0.0 * s["z"]
-        friction_accel = 0.0 * s["z"]
-
-    accel_x = drag_lateral / inertial_mass - friction_accel
-    accel_z = (static_lift - inert_weight + aero_lift + drag_vertical) / inertial_mass + ground_accel
-    q = u[0]
-    heat_input = par["burner_efficiency"] * q * par["burner_power"]
-    heat_transfer = par["heat_loss_coefficient"] + par["heat_loss_per_slip"] * abs_slip
-    ta = par["ambient_temperature"]
-    heat_loss = par["envelope_area"] * (heat_transfer * (tg - ta) + par["emissivity"] * STEFAN_BOLTZMANN * (tg**4 - ta**4))
-    if options.thermal is ThermalModel.OPEN_ENVELOPE:
-        dtg_dt = (heat_input - heat_loss) / (gas_mass * par["specific_heat"])
-    else:
-        dtg_dt = 0.0 * tg
-    xdot = ca.vertcat(
-        ground_speed,  # dx/dt
-        dw_dz * vz - accel_x,  # du/dt
-        vz,  # dz/dt
-        accel_z,  # dvz/dt
-        dtg_dt,  # dTg/dt
-        q * par["burner_power"] / par["fuel_heating_value"],  # d fuel / dt
-    )
-    outputs = ca.vertcat(
-        w,
-        ground_speed,
-        accel_x,
-        accel_z,
-        rho_a,
-        gas_mass,
-        inertial_mass,
-        aero_lift,
-        static_lift,
-        inert_weight,
-        static_lift + aero_lift - inert_weight,
-        drag_lateral,
-        drag_vertical,
-        ca.atan2(vz, ground_speed),
-        volume,
-        heat_input,
-        heat_loss,
-        ground_accel * inertial_mass,
-    )
-    rhs = ca.Function("rhs", [x, u, p], [xdot], ["x", "u", "p"], ["xdot"])
-    out = ca.Function("outputs", [x, u, p], [outputs], ["x", "u", "p"], ["y"])
+    y, xdot = _equations(state, u[0], par, options)
+    rhs = ca.Function("rhs", [x, u, p], [ca.vertcat(*(xdot[name] for name in STATE_NAMES))], ["x", "u", "p"], ["xdot"])
+    out = ca.Function("outputs", [x, u, p], [ca.vertcat(*(y[name] for name in OUTPUT_NAMES))], ["x", "u", "p"], ["y"])
     return Model(
         rhs=rhs,
         outputs=out,
