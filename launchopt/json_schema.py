@@ -26,7 +26,7 @@ import math
 import re
 from typing import Any, Mapping
 
-from .schema import BURN_SCHEMA, REQUIRED_SECTIONS, SCHEMA, Key
+from .schema import BURN_SCHEMA, GUST_SCHEMA, REQUIRED_SECTIONS, SCHEMA, TURBULENCE_SCHEMA, WIND_LISTS, Key
 from .units import DIMENSION_NAMES
 
 __all__ = ["json_schema", "DRAFT", "QUANTITY_PATTERN", "NUMBER_PATTERN"]
@@ -127,10 +127,20 @@ def section(keys: Mapping[str, Key]) -> dict[str, Any]:
 
 
 def _wind(keys: Mapping[str, Key]) -> dict[str, Any]:
-    """The wind section: a profile's own keys only with that profile (the default when none is given)."""
-    from .wind import DEFAULT_PROFILE
+    """The wind section: a profile's own keys only with that profile (the default when none is given).
+
+    ``speed`` is required but by a profile that gives it (the table's first
+    speed); the table's lists, the gusts and the turbulence are refined here.
+    """
+    from .wind import DEFAULT_PROFILE, PROFILES
 
     out = section(keys)
+    properties = out["properties"]
+    for name, unit in WIND_LISTS.items():
+        one = quantity(unit, None)
+        properties[name] = {"type": "array", "items": one, "minItems": 2, "description": key_schema(keys[name]).get("description", "")}
+    properties["gusts"] = {"type": "array", "items": section(GUST_SCHEMA), "description": key_schema(keys["gusts"]).get("description", "")}
+    properties["turbulence"] = {**section(TURBULENCE_SCHEMA), "description": key_schema(keys["turbulence"]).get("description", "")}
     users = {name: key.profiles for name, key in keys.items() if key.profiles}
     rules = []
     for profile in keys["profile"].choices:
@@ -138,8 +148,13 @@ def _wind(keys: Mapping[str, Key]) -> dict[str, Any]:
         condition: dict[str, Any] = {"properties": {"profile": choices((profile,))}}
         if profile != DEFAULT_PROFILE:  # without ``profile:`` the condition holds vacuously: the default's rule
             condition["required"] = ["profile"]
+        then: dict[str, Any] = {}
         if others:
-            rules.append({"if": condition, "then": {"properties": others}})
+            then["properties"] = others
+        if not PROFILES[profile].speed_optional:
+            then["required"] = ["speed"]
+        if then:
+            rules.append({"if": condition, "then": then})
     out["allOf"] = rules
     return out
 

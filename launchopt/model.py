@@ -35,9 +35,11 @@ from . import wind as wind_profiles
 from .atmosphere import air_density
 from .params import Balloon, Burners, Distortion, Ground, Launch, Scenario, Site, Thermal, ThermalModel, Wind, WindProfile
 
-__all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES", "CONTROL_NAMES", "OUTPUT_NAMES"]
+__all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES", "CLOCK", "CONTROL_NAMES", "OUTPUT_NAMES"]
 
 STATE_NAMES = ("x", "u", "z", "vz", "Tg", "fuel_mass")
+#: The state added when the wind varies in time (gusts, turbulence): t itself, dt/dt = 1, 0 at release. [s]
+CLOCK = "clock"
 CONTROL_NAMES = ("burner_fraction",)
 #: Sections of a Scenario whose declared fields carry model symbols (the wind's depend on its profile).
 _PARAMETER_SECTIONS = ("balloon", "site", "thermal", "burners", "distortion", "ground")
@@ -103,12 +105,30 @@ class ModelOptions:
         0 for the exact ``|v| v`` of the paper (simulation). A positive value
         eps replaces ``|v| v`` by ``v sqrt(v^2 + eps^2)``, which is smooth for
         Newton-type solvers; the relative difference is below (eps/v)^2 / 2. [m/s]
+    wind_points, gusts, turbulence_knots, turbulence_step
+        The rest of the wind's structure (:class:`launchopt.wind.WindStructure`):
+        a table's points, the number of 1-cosine gusts, the turbulence series'
+        knots and their spacing [s]. With gusts or turbulence the model has the
+        state ``clock`` (t) after the others; without, it is unchanged.
     """
 
     wind_profile: WindProfile = WindProfile.UNIFORM
     thermal: ThermalModel = ThermalModel.FROZEN
     ground: bool = False
     smooth_abs: float = 0.0
+    wind_points: int = 0
+    gusts: int = 0
+    turbulence_knots: int = 0
+    turbulence_step: float = 0.0
+
+    @property
+    def wind_structure(self) -> wind_profiles.WindStructure:
+        return wind_profiles.WindStructure(self.wind_profile, self.wind_points, self.gusts, self.turbulence_knots, self.turbulence_step)
+
+    @property
+    def clock(self) -> bool:
+        """The wind varies in time: the state ``clock`` is added."""
+        return self.wind_structure.time_varying
 
 
 @dataclass(frozen=True)
@@ -159,6 +179,10 @@ class Model:
         """The numeric parameter vector ``p`` of a scenario, in SI (stable entry point)."""
         if scenario.wind.profile is not self.options.wind_profile:
             raise ValueError(f"model built for wind profile {self.options.wind_profile.value}, got {scenario.wind.profile.value}")
+        built, given = self.options.wind_structure, wind_profiles.wind_structure(scenario.wind)
+        if (built.points, built.gusts, built.turbulence_knots > 0) != (given.points, given.gusts, scenario.wind.turbulence is not None):
+            raise ValueError(f"model built for a wind of {built.points} table points, {built.gusts} gusts, turbulence "
+                             f"{built.turbulence_knots > 0}; got {given.points}, {given.gusts}, {scenario.wind.turbulence is not None}")
         return np.array([rule(scenario) for rule in self.parameter_rules], dtype=float)
 
     @functools.cached_property
@@ -168,7 +192,7 @@ class Model:
         Each reads only the sections it needs (``simulate_many`` recomputes
         only the entries whose sections a point changes).
         """
-        return tuple(_PARAMETER_RULES.get(name) or _wind_rule(name) for name in self.parameter_names)
+        return tuple(_PARAMETER_RULES.get(name) or _wind_rule(name, self.options.wind_structure) for name in self.parameter_names)
 
     def wind_speed(self, height: float, p: np.ndarray) -> float:
         """Wind speed w(z) at ``height`` for parameter vector ``p``. [m/s]"""
@@ -199,6 +223,7 @@ class Model:
             "vz": launch.vertical_speed,
             "Tg": launch.envelope_temperature,
             "fuel_mass": 0.0,
+            CLOCK: 0.0,
         }
         return np.array([values[name] for name in self.state_names], dtype=float)
 
@@ -217,8 +242,8 @@ class _Sections:
 
 
 @functools.lru_cache(maxsize=None)
-def _wind_rule(name: str):
-    return lambda s: wind_profiles.parameter_value(s.wind, name)
+def _wind_rule(name: str, structure):
+    return lambda s: wind_profiles.parameter_value(s.wind, name, structure)
 
 
 def _signed_square(v, eps: float):
@@ -229,8 +254,18 @@ def _signed_square(v, eps: float):
 
 
 def model_options(scenario: Scenario, smooth_abs: float = 0.0, ground: bool = False) -> ModelOptions:
-    """The structural options a scenario needs (wind profile, thermal model, ground model)."""
-    return ModelOptions(wind_profile=scenario.wind.profile, thermal=scenario.thermal.model, ground=ground, smooth_abs=smooth_abs)
+    """The structural options a scenario needs (wind profile and structure, thermal model, ground model)."""
+    wind = wind_profiles.wind_structure(scenario.wind, _longest_flight(scenario))
+    return ModelOptions(wind_profile=scenario.wind.profile, thermal=scenario.thermal.model, ground=ground, smooth_abs=smooth_abs,
+                        wind_points=wind.points, gusts=wind.gusts, turbulence_knots=wind.turbulence_knots, turbulence_step=wind.turbulence_step)
+
+
+def _longest_flight(scenario: Scenario) -> float:
+    """The longest flight a scenario may integrate, simulated or optimised (the turbulence knots cover it). [s]"""
+    optimize = getattr(scenario, "optimize", None)
+    horizon = getattr(optimize, "horizon", None)
+    planned = horizon if isinstance(horizon, (int, float)) else getattr(optimize, "max_horizon", 0.0) if optimize is not None else 0.0
+    return max(scenario.simulation.duration, planned)
 
 
 def _equations(state: dict, burner_fraction, par: dict, options: ModelOptions) -> tuple[dict, dict]:
@@ -242,7 +277,7 @@ def _equations(state: dict, burner_fraction, par: dict, options: ModelOptions) -
     slip, vz, z = state["u"], state["vz"], state["z"]
     abs_slip = ca.sqrt(slip * slip + eps * eps) if eps > 0.0 else ca.fabs(slip)
     y = _masses(state["Tg"], par, abs_slip)
-    w = wind_profiles.speed_expression(options.wind_profile, z, par)
+    w = wind_profiles.wind_expression(options.wind_structure, z, state.get(CLOCK), par)
     y["wind_speed"], y["ground_speed"] = w, w - slip
     y.update(_forces(slip, vz, par, y, abs_slip, eps))
     ground_accel, friction_accel = _ground(z, vz, y["ground_speed"], par, options.ground)
@@ -254,12 +289,15 @@ def _equations(state: dict, burner_fraction, par: dict, options: ModelOptions) -
     y["heat_input"], y["heat_loss"], temperature_rate = _heat(state["Tg"], burner_fraction, par, abs_slip, y["gas_mass"], options.thermal)
     xdot = {
         "x": y["ground_speed"],
-        "u": ca.jacobian(w, z) * vz - y["accel_x"],  # (dw/dz) v_z - ...
+        "u": ca.jacobian(w, z) * vz - y["accel_x"],  # (dw/dz) v_z - ... (+ dw/dt below with a clock)
         "z": vz,
         "vz": y["accel_z"],
         "Tg": temperature_rate,
         "fuel_mass": burner_fraction * par["burner_power"] / par["fuel_heating_value"],
     }
+    if options.clock:  # u = w(t, z) - v_x: du/dt = (dw/dz) v_z + dw/dt - dv_x/dt
+        xdot["u"] = xdot["u"] + ca.jacobian(w, state[CLOCK])
+        xdot[CLOCK] = 1.0 + 0.0 * z
     return y, xdot
 
 
@@ -329,6 +367,11 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
     - dz/dt = v_z; dv_z/dt = g (V_B (rho_a - rho_g) - m_B) / M_i + N u^2 - K_z |v_z| v_z (Eq. 3);
     - K_x = rho_a C_Dx A / (2 M_i), K_z = rho_a C_Dz A / (2 M_i), N = rho_a C_L A / (2 M_i) (Eq. 4).
 
+    Wind that varies in time (gusts, turbulence; ``options.clock``): w = w(t, z)
+    and the state ``clock`` t (dt/dt = 1, 0 at release) carries the time
+    through every integrator and collocation scheme, so du/dt gains dw/dt:
+    du/dt = (dw/dz) v_z + dw/dt - K_x |u| u.
+
     Distortion (paper section 2, "linear in slip speed"; coefficients zero by
     default): V_B, C_Dx, C_Dz, C_L and the heat-loss coefficient are each
     linear in |u| (:class:`~launchopt.params.Distortion`); A_ref is kept.
@@ -339,20 +382,21 @@ def build_model(options: ModelOptions = ModelOptions()) -> Model:
     out leaves at T_g; cold-air ingestion on re-inflation is neglected).
     Fuel: d m_fuel / dt = q P / H (P: installed rated power, H: heating value).
     """
-    parameter_names = BASE_PARAMETER_NAMES + wind_profiles.parameter_names(options.wind_profile)
-    x = ca.SX.sym("x", len(STATE_NAMES))
+    parameter_names = BASE_PARAMETER_NAMES + wind_profiles.parameter_names(options.wind_structure)
+    state_names = STATE_NAMES + ((CLOCK,) if options.clock else ())
+    x = ca.SX.sym("x", len(state_names))
     u = ca.SX.sym("u", len(CONTROL_NAMES))
     p = ca.SX.sym("p", len(parameter_names))
-    state = dict(zip(STATE_NAMES, ca.vertsplit(x)))
+    state = dict(zip(state_names, ca.vertsplit(x)))
     par = dict(zip(parameter_names, ca.vertsplit(p)))
     y, xdot = _equations(state, u[0], par, options)
-    rhs = ca.Function("rhs", [x, u, p], [ca.vertcat(*(xdot[name] for name in STATE_NAMES))], ["x", "u", "p"], ["xdot"])
+    rhs = ca.Function("rhs", [x, u, p], [ca.vertcat(*(xdot[name] for name in state_names))], ["x", "u", "p"], ["xdot"])
     out = ca.Function("outputs", [x, u, p], [ca.vertcat(*(y[name] for name in OUTPUT_NAMES))], ["x", "u", "p"], ["y"])
     return Model(
         rhs=rhs,
         outputs=out,
         options=options,
-        state_names=STATE_NAMES,
+        state_names=state_names,
         control_names=CONTROL_NAMES,
         parameter_names=parameter_names,
         output_names=OUTPUT_NAMES,

@@ -31,7 +31,7 @@ from .obstacles import ClearanceRequirement, Obstacle
 from .checks import interval_text
 from .registry import Fit, check_fields, choice, parameters, quantity, structured, whole
 from .settings import OptimizeSettings
-from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_range, speed_samples
+from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_range, speed_samples, time_varying_range
 
 _damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
 
@@ -486,8 +486,10 @@ class Scenario:
 
     @property
     def wind_extremes(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(height, speed) of the least and of the greatest wind from the release height to the ceiling. [m], [m/s]"""
-        return speed_range(self.wind, self.launch.height, self.ceiling)
+        """(height, speed) of the least and of the greatest wind from the release height to the ceiling, gusts included. [m], [m/s]"""
+        (low_height, least), (high_height, greatest) = speed_range(self.wind, self.launch.height, self.ceiling)
+        lull, gust = time_varying_range(self.wind, self.simulation.duration)
+        return (low_height, least + lull), (high_height, greatest + gust)
 
     @property
     def largest_slip(self) -> float:
@@ -560,18 +562,27 @@ def _extremes(samples):
 
 
 def _check_wind(wind: Wind, launch: Launch, simulation: SimulationSettings):
-    """The wind sampled from the release height (first) to the ceiling, every sample at most MAX_WIND_SPEED."""
+    """The wind sampled from the release height (first) to the ceiling, every sample at most MAX_WIND_SPEED.
+
+    With gusts or turbulence, each height's steady wind plus their least and
+    their greatest (:func:`launchopt.wind.time_varying_range`) over the horizon,
+    after the steady samples (the first is still the release's steady wind).
+    """
     release, ceiling = launch.height, _ceiling(launch, simulation)
     if ceiling < release:
         raise ParameterError("simulation.max_height", f"expected a ceiling at or above the release height {release:g} m, got {ceiling:g} m")
     samples = speed_samples(wind, release, ceiling)
+    lull, gust = time_varying_range(wind, simulation.duration) if wind.gusts or wind.turbulence is not None else (0.0, 0.0)
+    if lull or gust:
+        samples = samples + tuple((h, w + change) for h, w in samples for change in (lull, gust))
     height, speed = max(samples, key=lambda hw: abs(hw[1]))
     if abs(speed) > MAX_WIND_SPEED:
+        varying = " with its gusts" if lull or gust else ""
         raise ParameterError(
             "wind",
             f"expected a wind of at most {MAX_WIND_SPEED:g} m/s at every height the flight can reach ({release:g} to "
             f"{ceiling:g} m; simulation.max_height sets the ceiling), got {speed:.3g} m/s at {height:.4g} m "
-            f"({wind.profile.value} profile)",
+            f"({wind.profile.value} profile{varying})",
         )
     return samples
 

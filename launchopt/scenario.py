@@ -32,9 +32,9 @@ from .params import (
     WindProfile,
     check_physical_bounds,
 )
-from .schema import BURN_SCHEMA, FILE_KEYS, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, check_keys
+from .schema import BURN_SCHEMA, FILE_KEYS, GUST_SCHEMA, OBSTACLE_SCHEMA, REQUIRED_SECTIONS, SCHEMA, TURBULENCE_SCHEMA, WIND_LISTS, check_keys
 from .settings import OptimizeSettings
-from .wind import DEFAULT_PROFILE
+from .wind import DEFAULT_PROFILE, Gust, Turbulence, profile_class
 from .units import to_si
 from .yamlio import read_yaml
 
@@ -248,7 +248,41 @@ def _wind(values: dict[str, Any], raw: Mapping, source: str | None) -> Wind:
         users = SCHEMA["wind"][key].profiles
         if users and profile.value not in users:
             raise ScenarioError(f"only used by the {', '.join(users)} profile, not by {profile.value}", source, f"wind.{key}")
+    for key, unit in WIND_LISTS.items():
+        if key in values:
+            values[key] = _numbers(values[key], unit, source, f"wind.{key}")
+    if "gusts" in values:
+        values["gusts"] = _blocks(values["gusts"], GUST_SCHEMA, "wind.gusts", "{start: 5 s, duration: 8 s, amplitude: -3 kn}", Gust, source)
+    if "turbulence" in values:
+        values["turbulence"] = _turbulence(values["turbulence"], source)
+    if "speed" not in values:
+        cls = profile_class(profile)
+        if not cls.speed_optional:
+            raise ScenarioError("missing required key 'speed'", source, "wind.speed")
+        shape = cls(**{key: values[key] for key in WIND_LISTS if key in values})
+        values["speed"] = shape.default_speed() if shape.default_speed() is not None else 0.0
     return _build(Wind, values, "wind", raw, source)
+
+
+def _numbers(raw: Any, unit: str, source: str | None, path: str) -> tuple[float, ...]:
+    """A list of quantities (``[0 m, 10 m, 30 m]``), each converted to SI."""
+    from .schema import Key
+
+    if not isinstance(raw, list):
+        raise ScenarioError(f"expected a list of numbers such as [0 {unit}, 10 {unit}], got {brief(raw)}", source, path)
+    return tuple(_convert(Key(unit=unit), entry, source, f"{path}[{i}]") for i, entry in enumerate(raw))
+
+
+def _turbulence(raw: Any, source: str | None) -> Turbulence:
+    example = "{model: dryden, intensity: 1 m/s, length_scale: 45 m, seed: 1}"
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"expected a mapping such as {example}, got {brief(raw)}", source, "wind.turbulence")
+    check_keys(raw, TURBULENCE_SCHEMA, "wind.turbulence.", source)
+    values = {key: _convert(TURBULENCE_SCHEMA[key], value, source, f"wind.turbulence.{key}") for key, value in raw.items()}
+    try:
+        return Turbulence(**values)
+    except ParameterError as exc:
+        raise ScenarioError(exc.message, source, f"wind.turbulence.{exc.field}") from None
 
 
 def _burners(values: dict[str, Any], raw: Mapping, source: str | None) -> Burners:

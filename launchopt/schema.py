@@ -25,9 +25,9 @@ from .errors import ScenarioError
 from .params import Burn, Scenario, SimulationSettings
 from .registry import Parameter
 from .settings import OptimizeTask
-from .wind import PROFILES
+from .wind import PROFILES, Gust, Turbulence
 
-__all__ = ["Key", "SCHEMA", "OBSTACLE_SCHEMA", "BURN_SCHEMA", "FILE_KEYS", "REQUIRED_SECTIONS", "check_keys", "section_classes"]
+__all__ = ["Key", "SCHEMA", "OBSTACLE_SCHEMA", "BURN_SCHEMA", "GUST_SCHEMA", "TURBULENCE_SCHEMA", "FILE_KEYS", "REQUIRED_SECTIONS", "check_keys", "section_classes"]
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,11 @@ def _schema() -> dict[str, Any]:
 
 
 BURN_SCHEMA = section_keys(Burn)
+#: Keys of one entry of ``wind.gusts`` and of the ``wind.turbulence`` mapping.
+GUST_SCHEMA = section_keys(Gust)
+TURBULENCE_SCHEMA = section_keys(Turbulence)
+#: Wind keys that are lists of numbers, each entry in this unit (a table profile's readings).
+WIND_LISTS = {"heights": "m", "speeds": "m/s"}
 SCHEMA: dict[str, Any] = _schema()
 
 

@@ -94,10 +94,10 @@ def test_fit_bounds_outside_the_range_fail_at_the_declaration():
 
 
 def test_the_wind_is_built_from_its_profiles():
-    assert [p.value for p in WindProfile] == ["uniform", "linear", "power_law", "shelter"]
+    assert [p.value for p in WindProfile] == ["uniform", "linear", "power_law", "shelter", "table"]
     assert set(PROFILES) == {p.value for p in WindProfile}
-    own = [f.name for name in ("uniform", "linear", "power_law", "shelter") for f in dataclasses.fields(PROFILES[name])]
-    assert [f.name for f in dataclasses.fields(Wind)] == ["speed", "profile", *own, "height_offset"]
+    own = [f.name for name in ("uniform", "linear", "power_law", "shelter", "table") for f in dataclasses.fields(PROFILES[name])]
+    assert [f.name for f in dataclasses.fields(Wind)] == ["speed", "profile", *own, "height_offset", "gusts", "turbulence"]
     for key in own:
         assert SCHEMA["wind"][key].profiles == (next(n for n, c in PROFILES.items() if key in c.__dataclass_fields__),)
     assert Wind(speed=3.0, profile=WindProfile.LINEAR, gradient=0.1).shape.gradient == 0.1

@@ -20,11 +20,24 @@ wind there). The profiles (``w`` is ``wind.speed``):
 - ``shelter``: sheltered_speed + (w - sheltered_speed) (1 + tanh((h - shelter_height) / width)) / 2,
   a smooth step of width ``transition_width`` at the top of the sheltered layer.
 
+- ``table``: a measured profile, the monotone cubic (PCHIP) through ``heights`` and
+  ``speeds``, constant beyond its ends, shifted so that its lowest point has
+  ``wind.speed`` (default: its first speed) (:mod:`launchopt.wind.table`).
+
 Every profile is monotone in the height (a constant, a line, a power with a
-non-negative exponent of a smooth max, a tanh step), so over a range of
-heights its extremes are at the two ends; :func:`speed_range` evaluates the
-profile's own expression there and at heights in between (:func:`speed_samples`,
-a guard for a profile that is not monotone).
+non-negative exponent of a smooth max, a tanh step) or between its tabulated
+points (the table), so over a range of heights its extremes are at the two
+ends or at those points; :func:`speed_range` evaluates the profile's own
+expression there and at heights in between (:func:`speed_samples`, a guard
+for a profile that is not monotone).
+
+Wind that varies in time is added at every height: 1-cosine gusts
+(``wind.gusts``, :mod:`launchopt.wind.gusts`) and Dryden turbulence
+(``wind.turbulence``, :mod:`launchopt.wind.turbulence`). Then the model has a
+clock state and w(t, z) = profile(z) + gusts(t) + turbulence(t)
+(:func:`wind_expression`); :class:`WindStructure` is what of a wind shapes the
+model's Function (the profile, a table's number of points, the number of
+gusts, the turbulence's knots), everything else is an entry of ``p``.
 """
 
 from __future__ import annotations
@@ -36,13 +49,23 @@ import importlib
 import pkgutil
 from typing import Mapping
 
+import numpy as np
+
+from ..errors import ParameterError, ParameterTypeError, brief
 from ..registry import check_fields, choice, parameters
+from .gusts import GUST_FIELDS, Gust, gust_range, gust_speed, gust_symbol, gust_values
 from .profile import MAX_WIND_SPEED, PROFILES, Common, Profile
+from .turbulence import Turbulence, TurbulenceModel, turbulence_knots, turbulence_series, turbulence_speed, turbulence_symbol
 
 __all__ = [
     "Wind", "WindProfile", "Profile", "PROFILES", "DEFAULT_PROFILE", "MAX_WIND_SPEED", "profile_class",
     "parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_range",
+    "Gust", "Turbulence", "TurbulenceModel", "WindStructure", "wind_structure", "wind_expression", "time_varying_range",
+    "time_varying_speed",
 ]
+
+#: Modules of this package that declare no profile.
+_NOT_PROFILES = {"profile", "gusts", "turbulence"}
 
 #: The profile of a file's ``wind:`` section without ``profile:``; listed first among the choices.
 DEFAULT_PROFILE = "uniform"
@@ -51,7 +74,7 @@ DEFAULT_PROFILE = "uniform"
 def _import_profiles() -> None:
     """Import every module of this package: each declares (and so registers) its profile."""
     for module in pkgutil.iter_modules(__path__):
-        if module.name != "profile" and not module.name.startswith("_"):
+        if module.name not in _NOT_PROFILES and not module.name.startswith("_"):
             importlib.import_module(f"{__name__}.{module.name}")
 
 
@@ -73,6 +96,14 @@ class _WindMethods:
 
     def __post_init__(self):
         check_fields(self)
+        for name in ("gusts", *(name for name, spec in parameters(profile_class(self.profile)) if spec.unit is None)):
+            if isinstance(getattr(self, name), list):
+                object.__setattr__(self, name, tuple(getattr(self, name)))  # frozen: a list given is kept as a tuple
+        self.shape.check()
+        _check_gusts(self.gusts)
+        if self.turbulence is not None and not isinstance(self.turbulence, Turbulence):
+            raise ParameterTypeError("turbulence", f"expected a launchopt.wind.Turbulence or None, got {type(self.turbulence).__name__} "
+                                     f"{brief(self.turbulence)}")
 
     @property
     def shape(self) -> Profile:
@@ -93,12 +124,13 @@ def _wind_class() -> type:
     if len(set(names)) != len(names) or set(names) & set(common):
         raise TypeError(f"wind profiles declare the same field twice: {sorted(names)}")
     profile = ("profile", "WindProfile", choice(WindProfile, WindProfile(DEFAULT_PROFILE), doc="Shape of w(z): " + ", ".join(_NAMES) + "."))
-    fields = [_copy(common["speed"]), profile, *own, _copy(common["height_offset"])]
+    fields = [_copy(common["speed"]), profile, *own, *(_copy(common[name]) for name in ("height_offset", "gusts", "turbulence"))]
     doc = (
         "Horizontal wind, taken at the height z + height_offset of the balloon.\n\n"
         "z is the height of the basket floor above the ground (the model state); ``height_offset`` moves the point\n"
         "where the wind is read, e.g. to the envelope's equator. Only the fields of the chosen profile are used;\n"
-        "each profile module of :mod:`launchopt.wind` adds its own.\n"
+        "each profile module of :mod:`launchopt.wind` adds its own. ``gusts`` (a tuple of :class:`Gust`) and\n"
+        "``turbulence`` (a :class:`Turbulence` or None) add wind that varies in time, at every height.\n"
     )
     return dataclasses.make_dataclass("Wind", fields, bases=(_WindMethods,), frozen=True, namespace={"__doc__": doc, "__module__": __name__})
 
@@ -107,46 +139,137 @@ def _wind_class() -> type:
 Wind = _wind_class()
 
 
+def _check_gusts(gusts) -> None:
+    if not isinstance(gusts, tuple):
+        raise ParameterTypeError("gusts", f"expected a tuple of launchopt.wind.Gust, got {type(gusts).__name__} {brief(gusts)}")
+    for index, gust in enumerate(gusts):
+        if not isinstance(gust, Gust):
+            raise ParameterTypeError(f"gusts[{index}]", f"expected a launchopt.wind.Gust(start, duration, amplitude), got "
+                                     f"{type(gust).__name__} {brief(gust)}")
+
+
 #: Wind field -> its model parameter name (``gradient`` -> ``wind_gradient``), and back.
 _SYMBOLS = {name: spec.symbol for name, spec in parameters(Wind) if spec.symbol}
 _FIELD_OF = {symbol: name for name, symbol in _SYMBOLS.items()}
 
 
-def parameter_names(profile: WindProfile) -> tuple[str, ...]:
-    """Names of the model parameters the profile reads, in vector order: speed, height offset, its own."""
-    own = tuple(spec.symbol for _, spec in parameters(profile_class(profile)))
-    return (_SYMBOLS["speed"], _SYMBOLS["height_offset"], *own)
+@dataclasses.dataclass(frozen=True)
+class WindStructure:
+    """What of a wind shapes the model's Function; everything else is an entry of ``p``.
+
+    Attributes
+    ----------
+    profile : WindProfile
+        The profile.
+    points : int
+        Points of a table profile (0 for the others).
+    gusts : int
+        Number of 1-cosine gusts.
+    turbulence_knots : int
+        Knots of the turbulence series (0: no turbulence).
+    turbulence_step : float
+        Time between the knots. [s]
+    """
+
+    profile: WindProfile = WindProfile(DEFAULT_PROFILE)
+    points: int = 0
+    gusts: int = 0
+    turbulence_knots: int = 0
+    turbulence_step: float = 0.0
+
+    @property
+    def time_varying(self) -> bool:
+        """The wind changes in time (gusts or turbulence): the model needs a clock."""
+        return self.gusts > 0 or self.turbulence_knots > 0
 
 
-def parameter_value(wind: Wind, name: str) -> float:
-    """Numeric value of the profile parameter ``name`` (``wind_gradient``) of ``wind``, in SI."""
-    return getattr(wind, _FIELD_OF[name])
+def wind_structure(wind: Wind, horizon: float = 0.0) -> WindStructure:
+    """The structure of ``wind``; turbulence knots cover [0, ``horizon``] (the longest flight, [s])."""
+    turbulence = wind.turbulence
+    knots = turbulence_knots(turbulence, horizon) if turbulence is not None else 0
+    return WindStructure(wind.profile, wind.shape.points, len(wind.gusts), knots, turbulence.step if turbulence is not None else 0.0)
 
 
-def parameter_values(wind: Wind) -> dict[str, float]:
-    """Numeric values of the profile parameters of ``wind``, in SI."""
-    return {name: parameter_value(wind, name) for name in parameter_names(wind.profile)}
+def _structure(structure: WindStructure | WindProfile) -> WindStructure:
+    return structure if isinstance(structure, WindStructure) else WindStructure(structure)
 
 
-def speed_expression(profile: WindProfile, height, symbols: Mapping[str, object]):
-    """Wind speed w(z) as a CasADi expression (or a float, given floats). [m/s]
+def parameter_names(structure: WindStructure | WindProfile) -> tuple[str, ...]:
+    """Names of the model parameters of the wind, in vector order: speed, height offset, the profile's, the gusts', the turbulence's.
+
+    Given a WindProfile: a profile of scalar fields, without gusts or turbulence.
+    """
+    structure = _structure(structure)
+    own = profile_class(structure.profile).symbol_names(structure.points)
+    gusts = tuple(gust_symbol(k, name) for k in range(structure.gusts) for name in GUST_FIELDS)
+    turbulence = tuple(turbulence_symbol(k) for k in range(structure.turbulence_knots))
+    return (_SYMBOLS["speed"], _SYMBOLS["height_offset"], *own, *gusts, *turbulence)
+
+
+def parameter_value(wind: Wind, name: str, structure: WindStructure | None = None) -> float:
+    """Numeric value of the wind parameter ``name`` (``wind_gradient``, ``wind_gust_0_amplitude``) of ``wind``, in SI.
+
+    A turbulence knot needs the ``structure`` (its number of knots).
+    """
+    field = _FIELD_OF.get(name)
+    if field is not None:
+        return getattr(wind, field)
+    if name.startswith("wind_gust_"):
+        index, field = name[len("wind_gust_"):].split("_", 1)
+        return getattr(wind.gusts[int(index)], field)
+    if name.startswith("wind_turbulence_"):
+        if structure is None or wind.turbulence is None:
+            raise ValueError(f"{name}: a turbulence knot needs a wind with turbulence and its structure")
+        return float(turbulence_series(wind.turbulence, float(wind.speed), structure.turbulence_knots)[int(name[len("wind_turbulence_"):])])
+    return wind.shape.symbol_values()[name]
+
+
+def parameter_values(wind: Wind, structure: WindStructure | None = None) -> dict[str, float]:
+    """Numeric values of the wind parameters of ``wind``, in SI (default structure: no turbulence knots)."""
+    structure = structure or wind_structure(wind)
+    return {name: parameter_value(wind, name, structure) for name in parameter_names(structure)}
+
+
+def speed_expression(profile: WindProfile | WindStructure, height, symbols: Mapping[str, object]):
+    """Wind speed of the profile w(z) as a CasADi expression (or a float, given floats), without gusts. [m/s]
 
     Parameters
     ----------
-    profile : WindProfile
-        Shape of the profile.
+    profile : WindProfile or WindStructure
+        Shape of the profile (a table's: the structure, with its points).
     height : casadi.SX or float
         Height of the basket floor above the ground z. [m]
     symbols : mapping
         Symbols (or values) of the profile parameters, by model parameter name (``wind_gradient``).
     """
-    cls = profile_class(profile)
-    shape = cls(**{name: symbols[spec.symbol] for name, spec in parameters(cls)})
+    structure = _structure(profile)
+    shape = profile_class(structure.profile).from_symbols(symbols, structure.points)
     return shape.speed(symbols[_SYMBOLS["speed"]], height + symbols[_SYMBOLS["height_offset"]])
 
 
+def time_varying_speed(structure: WindStructure, time, symbols: Mapping[str, object]):
+    """The gusts and turbulence at ``time`` as a CasADi expression (0 without them). [m/s]"""
+    gusts = [tuple(symbols[gust_symbol(k, name)] for name in GUST_FIELDS) for k in range(structure.gusts)]
+    total = gust_speed(time, gusts)
+    if structure.turbulence_knots:
+        values = [symbols[turbulence_symbol(k)] for k in range(structure.turbulence_knots)]
+        total = total + turbulence_speed(time, values, structure.turbulence_step)
+    return total
+
+
+def wind_expression(structure: WindStructure, height, time, symbols: Mapping[str, object]):
+    """w(t, z) = profile(z) + gusts(t) + turbulence(t), a CasADi expression. [m/s]
+
+    Without gusts or turbulence (``time`` may be None) exactly :func:`speed_expression`.
+    """
+    steady = speed_expression(structure, height, symbols)
+    if not structure.time_varying:
+        return steady
+    return steady + time_varying_speed(structure, time, symbols)
+
+
 def speed(wind: Wind, height: float) -> float:
-    """Wind speed at the basket height ``height``, from the profile's own expression. [m/s]
+    """Wind speed of the profile at the basket height ``height``, from the profile's own expression (gusts aside). [m/s]
 
     Parameters
     ----------
@@ -161,7 +284,7 @@ def speed(wind: Wind, height: float) -> float:
 
 @functools.lru_cache(maxsize=256)
 def speed_samples(wind: Wind, low: float, high: float, samples: int = 5) -> tuple[tuple[float, float], ...]:
-    """The wind at evenly spaced basket heights from ``low`` to ``high``, both included.
+    """The profile's wind at evenly spaced basket heights from ``low`` to ``high``, both included, and at its breakpoints.
 
     Parameters
     ----------
@@ -172,7 +295,7 @@ def speed_samples(wind: Wind, low: float, high: float, samples: int = 5) -> tupl
         ceiling of the flight. [m]
     samples : int
         Heights evaluated (exact extremes for the monotone profiles; see the
-        module docstring).
+        module docstring). A table's points inside the range are added.
 
     Returns
     -------
@@ -182,14 +305,39 @@ def speed_samples(wind: Wind, low: float, high: float, samples: int = 5) -> tupl
     Notes
     -----
     Cached per argument (a Wind is a frozen, hashable dataclass): the points of
-    a batch that do not change the wind share the base's samples.
+    a batch that do not change the wind share the base's samples. The gusts
+    and turbulence are not included: :func:`time_varying_range` bounds them.
     """
     shape = wind.shape
     heights = [low + (high - low) * k / (samples - 1) for k in range(samples)]
+    inside = [point - wind.height_offset for point in shape.breakpoints() if low < point - wind.height_offset < high]
+    heights = sorted(set(heights) | set(inside))
     return tuple((height, float(shape.speed(wind.speed, height + wind.height_offset))) for height in heights)
 
 
 def speed_range(wind: Wind, low: float, high: float) -> tuple[tuple[float, float], tuple[float, float]]:
-    """(height, speed) where the wind is least and where it is greatest over the basket heights [low, high]. [m], [m/s]"""
+    """(height, speed) where the profile's wind is least and where it is greatest over the basket heights [low, high]. [m], [m/s]"""
     values = speed_samples(wind, low, high)
     return min(values, key=lambda hw: hw[1]), max(values, key=lambda hw: hw[1])
+
+
+@functools.lru_cache(maxsize=256)
+def time_varying_range(wind: Wind, horizon: float = 0.0) -> tuple[float, float]:
+    """(least, greatest) of the gusts plus the turbulence over [0, ``horizon``]; (0, 0) for a steady wind. [m/s]
+
+    The gusts' over all time (:func:`launchopt.wind.gusts.gust_range`, exact
+    for gusts that do not overlap); with turbulence, the sum sampled at the
+    gusts' samples and the turbulence knots (the series is linear between
+    knots, so its extremes are at knots).
+    """
+    least, greatest = gust_range(wind.gusts)
+    turbulence = wind.turbulence
+    if turbulence is None:
+        return least, greatest
+    structure = wind_structure(wind, horizon)
+    series = turbulence_series(turbulence, float(wind.speed), structure.turbulence_knots)
+    knots = turbulence.step * np.arange(series.size)
+    times = np.concatenate([knots, *(np.linspace(g.start, g.start + g.duration, 513) for g in wind.gusts)])
+    held = np.clip(times, 0.0, knots[-1])
+    total = gust_values(wind.gusts, times) + np.interp(held, knots, series)
+    return min(least, float(total.min()), float(series.min())), max(greatest, float(total.max()), float(series.max()))

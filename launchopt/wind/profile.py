@@ -20,15 +20,23 @@ receives the wind speed ``w`` (the ``speed`` field) and the reading height
 ``h = z + height_offset``, with the profile's fields as CasADi symbols (or
 floats: the same expression serves the model and the numeric checks), and
 returns w(h). It must be monotone in h (the physical bounds evaluate the
-profile at the ends of the reachable heights and at three heights between).
+profile at the ends of the reachable heights and at three heights between),
+or name the heights where its extremes may lie (:meth:`Profile.breakpoints`).
+
+A profile whose fields are lists (``table``: heights and speeds) overrides
+:meth:`Profile.symbol_names`, :meth:`Profile.from_symbols` and
+:meth:`Profile.symbol_values`: each list entry is an entry of ``p``
+(``wind_table_height_0`` ...), and the number of entries, :attr:`Profile.points`,
+is structural (a different model Function). :meth:`Profile.check` adds the
+checks across fields.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Mapping
 
-from ..registry import Fit, quantity
+from ..registry import Fit, parameters, quantity, structured
 
 __all__ = ["Profile", "Common", "PROFILES", "MAX_WIND_SPEED"]
 
@@ -55,9 +63,42 @@ class Profile:
         cls.name = name
         PROFILES[name] = cls
 
+    #: The file may leave out ``wind.speed`` (the profile gives its value, :meth:`default_speed`).
+    speed_optional: ClassVar[bool] = False
+
     def speed(self, w, h):
         """The wind speed at reading height ``h`` for the wind ``w`` given as ``wind.speed``. [m/s]"""
         raise NotImplementedError
+
+    def check(self) -> None:
+        """Raise ParameterError for values each field's range does not catch (a numeric profile; default: none)."""
+
+    def default_speed(self) -> float | None:
+        """``wind.speed`` when the file leaves it out (``speed_optional``), else None. [m/s]"""
+        return None
+
+    @property
+    def points(self) -> int:
+        """Entries of the profile's list fields (structural: the model's ``p`` has an entry per entry); 0 for scalars."""
+        return 0
+
+    @classmethod
+    def symbol_names(cls, points: int = 0) -> tuple[str, ...]:
+        """Names of the profile's entries of ``p``, in vector order (its declared fields' symbols)."""
+        return tuple(spec.symbol for _, spec in parameters(cls) if spec.symbol)
+
+    @classmethod
+    def from_symbols(cls, symbols: Mapping[str, object], points: int = 0) -> "Profile":
+        """The profile with its fields taken from ``symbols`` (by model parameter name; symbols or numbers)."""
+        return cls(**{name: symbols[spec.symbol] for name, spec in parameters(cls) if spec.symbol})
+
+    def symbol_values(self) -> dict[str, float]:
+        """The profile's entries of ``p`` by name, from its (numeric) fields, in SI."""
+        return {spec.symbol: getattr(self, name) for name, spec in parameters(type(self)) if spec.symbol}
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Reading heights h, besides the ends of a range, where the profile's extremes may lie (default: none). [m]"""
+        return ()
 
 
 @dataclass(frozen=True)
@@ -65,11 +106,15 @@ class Common:
     """The fields every wind has, whatever its profile (the first and the last of :class:`launchopt.wind.Wind`)."""
 
     speed: float = quantity(
-        unit="m/s", low=0.0, high=MAX_WIND_SPEED, symbol="wind_speed", fit=Fit(0.0, 40.0, typical=5.0),
+        unit="m/s", low=0.0, high=MAX_WIND_SPEED, symbol="wind_speed", fit=Fit(0.0, 40.0, typical=5.0), required=False,
         doc="Wind speed: the uniform value, the value at the ground (linear), at the reference height (power_law), "
-        "above the shelter (shelter).",
+        "above the shelter (shelter), at the lowest height of the table (table; default: its first speed). "
+        "Required but for table.",
     )
     height_offset: float = quantity(
         0.0, "m", 0.0, 100.0, symbol="wind_height_offset",
         doc="The wind is read at z + height_offset (z: the basket floor's height above the ground).",
     )
+    gusts: tuple = structured((), doc="1-cosine gusts added at every height: a list of {start, duration, amplitude}; "
+                              "a negative amplitude is a lull.")
+    turbulence: object = structured(None, doc="Stochastic gusts for Monte Carlo: {model: dryden, intensity, length_scale, seed, step}.")
