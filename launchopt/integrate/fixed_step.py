@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-__all__ = ["Tableau", "EULER", "MIDPOINT", "RK4", "rk_step", "tableau_step", "contact_substeps"]
+__all__ = ["Tableau", "EULER", "MIDPOINT", "RK4", "rk_step", "tableau_step", "contact_parts", "contact_select", "contact_substeps"]
 
 #: Resolve the ground's fastest mode with |lambda| h_sub <= this (RK4's error per sub-step ~ (0.1)^5 / 120).
 _STIFF_STEP = 0.1
@@ -87,6 +87,23 @@ def tableau_step(model, tableau: Tableau, name: str, zeros: tuple[int, ...] = ()
         Sub-steps of a step that touches the ground (``substeps > 1`` only
         matters with the ground model; see :func:`contact_substeps`).
     """
+    plain, probe, sub = contact_parts(model, tableau, name, zeros, substeps)
+    if probe is None:
+        return plain
+    X, U, P, H = ca.MX.sym("x", model.n_states), ca.MX.sym("u", model.n_controls), ca.MX.sym("p", model.n_parameters), ca.MX.sym("h")
+    end, low = probe(X, U, P, H)
+    return ca.Function(f"{name}_contact_step_{substeps}", [X, U, P, H], [contact_select(sub, substeps, X, U, P, H, end, low)],
+                       ["x0", "u", "p", "h"], ["xf"])
+
+
+def contact_parts(model, tableau: Tableau, name: str, zeros: tuple[int, ...] = (), substeps: int = 1):
+    """``(plain, probe, sub)``: the plain step, and for a step through contact its probe and sub-steps.
+
+    ``plain(x0, u, p, h) -> xf`` is the tableau's step (SX). With the ground
+    model and ``substeps > 1``, ``probe(x0, u, p, h) -> (xf, lowest)`` is the same
+    step with the lowest height of its start, stages and end, and
+    ``sub`` is ``plain`` accumulated over ``substeps`` steps; otherwise both None.
+    """
     x = ca.SX.sym("x", model.n_states)
     u = ca.SX.sym("u", model.n_controls)
     p = ca.SX.sym("p", model.n_parameters)
@@ -96,16 +113,17 @@ def tableau_step(model, tableau: Tableau, name: str, zeros: tuple[int, ...] = ()
     # Common subexpressions (densities, areas, weights) computed once per step: the same operations.
     plain = ca.Function(f"{name}_step", [x, u, p, h], [ca.cse(x_next)], ["x0", "u", "p", "h"], ["xf"])
     if not model.options.ground or substeps <= 1:
-        return plain
+        return plain, None, None
     iz = model.state_index("z")
     lowest = ca.mmin(ca.vertcat(x[iz], x_next[iz], *[s[iz] for s in states[1:]]))
     probe = ca.Function(f"{name}_probe", [x, u, p, h], [ca.cse(x_next), lowest])
-    sub = plain.mapaccum(substeps)
-    X, U, P, H = ca.MX.sym("x", model.n_states), ca.MX.sym("u", model.n_controls), ca.MX.sym("p", model.n_parameters), ca.MX.sym("h")
-    end, low = probe(X, U, P, H)
+    return plain, probe, plain.mapaccum(substeps)
+
+
+def contact_select(sub: ca.Function, substeps: int, X, U, P, H, end, low):
+    """The plain step's ``end``, or where ``low`` < 0 the ``substeps`` sub-steps (evaluated only then). MX."""
     fine = sub(X, ca.repmat(U, 1, substeps), ca.repmat(P, 1, substeps), ca.repmat(H / substeps, 1, substeps))[:, -1]
-    result = ca.if_else(low < 0.0, fine, end, True)
-    return ca.Function(f"{name}_contact_step_{substeps}", [X, U, P, H], [result], ["x0", "u", "p", "h"], ["xf"])
+    return ca.if_else(low < 0.0, fine, end, True)
 
 
 def contact_substeps(step: float, ground_frequency: float, damping_ratio: float) -> int:

@@ -18,7 +18,8 @@ import numpy as np
 from ..compiled import compiled, evaluate
 from ..model import build_model
 from ..params import Method
-from .flight import step_function
+from .fixed_step import contact_parts, contact_select
+from .methods import integrator
 
 __all__ = ["PACK", "sample_grid", "mapped_grid", "integrate_packs"]
 
@@ -41,17 +42,38 @@ def sample_grid(options, method: Method, n_steps: int, jit: bool, zeros: tuple[i
     zeros and pack; cached on disk).
     """
     model = build_model(options)
-    step = step_function(options, method, substeps=substeps, zeros=zeros)
-    sym = ca.SX if substeps <= 1 else ca.MX  # the contact step's short-circuit branch is an MX node
-    x, u = sym.sym("x", model.n_states, pack), sym.sym("u", model.n_controls)
-    p, h = sym.sym("p", model.n_parameters, pack), sym.sym("h")
-    packed = ca.Function(f"{step.name()}_x{pack}", [x, u, p, h], [ca.horzcat(*[step(x[:, j], u, p[:, j], h) for j in range(pack)])])
+    packed = _packed_step(model, method, zeros, pack, substeps)
     x0, controls = ca.MX.sym("x0", model.n_states, pack), ca.MX.sym("U", model.n_controls, n_steps)
     p0, h0 = ca.MX.sym("p", model.n_parameters, pack), ca.MX.sym("h")
     states = packed.mapaccum(n_steps)(x0, controls, ca.repmat(p0, 1, n_steps), ca.repmat(h0, 1, n_steps))  # n_states x (pack n_steps)
     samples = ca.horzcat(ca.vec(x0), ca.reshape(states, model.n_states * pack, n_steps)).T
     function = ca.Function(f"samples_{method.value}_grid_{n_steps}_x{pack}", [x0, controls, p0, h0], [samples], ["x0", "U", "p", "h"], ["S"])
     return compiled(function, enable=True) if jit else function
+
+
+def _packed_step(model, method: Method, zeros: tuple[int, ...], pack: int, substeps: int) -> ca.Function:
+    """One step of ``pack`` launches, ``(x (n_states x pack), u, p (n_parameters x pack), h) -> x_next``.
+
+    The plain steps of the pack are one SX expression (independent chains the
+    CPU overlaps). Through ground contact (``substeps > 1`` with the ground
+    model), one test per pack: only if some launch's start, stages or end
+    lie below the ground are the sub-steps taken, and then for those launches
+    alone (:func:`~launchopt.integrate.fixed_step.contact_select`, as a single
+    launch's step does), so each launch's result is its own step's.
+    """
+    plain, probe, sub = contact_parts(model, integrator(method).tableau, method.value, zeros, substeps)
+    x, u = ca.SX.sym("x", model.n_states, pack), ca.SX.sym("u", model.n_controls)
+    p, h = ca.SX.sym("p", model.n_parameters, pack), ca.SX.sym("h")
+    if probe is None:
+        return ca.Function(f"{plain.name()}_x{pack}", [x, u, p, h], [ca.horzcat(*[plain(x[:, j], u, p[:, j], h) for j in range(pack)])])
+    pieces = [probe(x[:, j], u, p[:, j], h) for j in range(pack)]
+    probes = ca.Function(f"{method.value}_probe_x{pack}", [x, u, p, h], [ca.horzcat(*[e for e, _ in pieces]), ca.horzcat(*[w for _, w in pieces])])
+    X, U = ca.MX.sym("x", model.n_states, pack), ca.MX.sym("u", model.n_controls)
+    P, H = ca.MX.sym("p", model.n_parameters, pack), ca.MX.sym("h")
+    ends, lows = probes(X, U, P, H)
+    fine = ca.horzcat(*[contact_select(sub, substeps, X[:, j], U, P[:, j], H, ends[:, j], lows[j]) for j in range(pack)])
+    step = ca.if_else(ca.mmin(lows) < 0.0, fine, ends, True)
+    return ca.Function(f"{method.value}_contact_step_{substeps}_x{pack}", [X, U, P, H], [step])
 
 
 @functools.lru_cache(maxsize=32)
