@@ -37,6 +37,9 @@ from .settings import OptimizeSettings
 from .wind import DEFAULT_PROFILE, Gust, Turbulence, profile_class
 from .units import to_si
 from .yamlio import read_yaml
+from .schema import ROBUST_SCHEMA
+from .settings import RobustSettings
+from .uncertainty import Uncertainty, parse_uncertainty, scenario_at
 
 __all__ = ["load_scenario", "scenario_from_dict", "read_yaml", "SCHEMA"]
 
@@ -168,9 +171,7 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
         distortion = _build(Distortion, {**vars(Distortion.case_d_defaults()), **given}, "distortion", data, source)
     ground = _build(Ground, _section(data, "ground", source), "ground", data, source)
     obstacles = _obstacles(data.get("obstacles", []), source)
-    optimize = None
-    if "optimize" in data:
-        optimize = _build(OptimizeSettings, _section(data, "optimize", source), "optimize", data, source)
+    optimize = _optimize(data, source)
     try:
         scenario = Scenario(
             balloon=balloon, site=site, wind=wind, launch=launch, simulation=settings, thermal=thermal,
@@ -178,10 +179,53 @@ def scenario_from_dict(data: Any, source: str | None = None, default_name: str =
             name=name.strip(), source=source,
         )
         check_physical_bounds(scenario)
-        return scenario
     except ParameterError as exc:
         scenario_fields = {"obstacles": "obstacles", "margin": "optimize.clearance_margin", "envelope_temperature": "launch.envelope_temperature"}
         raise ScenarioError(exc.message, source, scenario_fields.get(exc.field, exc.field)) from None
+    if optimize is not None and optimize.uncertainty is not None:
+        _check_uncertain_values(scenario, optimize.uncertainty, source)
+    return scenario
+
+
+def _optimize(data: Mapping, source: str | None) -> OptimizeSettings | None:
+    """The ``optimize:`` block, with ``optimize.robust`` and the top-level ``uncertainty:`` it reads."""
+    if "optimize" not in data:
+        if "uncertainty" in data:
+            raise ScenarioError("the uncertain values are read by optimize.robust (method: worst_case | chance); add an optimize: "
+                                "block with it (without it a task plans for the scenario's own values only)", source, "uncertainty")
+        return None
+    values = _section(data, "optimize", source)
+    if "robust" in values:
+        raw = values["robust"]
+        if not isinstance(raw, dict):
+            raise ScenarioError(f"expected a mapping such as {{method: worst_case}}, got {brief(raw)}", source, "optimize.robust")
+        check_keys(raw, ROBUST_SCHEMA, "optimize.robust.", source)
+        robust = {key: _convert(ROBUST_SCHEMA[key], value, source, f"optimize.robust.{key}") for key, value in raw.items()}
+        try:
+            values["robust"] = RobustSettings(**robust)
+        except ParameterError as exc:
+            raise ScenarioError(exc.message, source, f"optimize.robust.{exc.field}") from None
+    elif "uncertainty" in data:
+        raise ScenarioError("the uncertain values are read by optimize.robust (method: worst_case | chance); add it to the optimize: "
+                            "block (without it a task plans for the scenario's own values only)", source, "uncertainty")
+    if "uncertainty" in data:
+        values["uncertainty"] = parse_uncertainty(data["uncertainty"], SCHEMA, source)
+    return _build(OptimizeSettings, values, "optimize", data, source)
+
+
+def _check_uncertain_values(scenario: Scenario, uncertainty: Uncertainty, source: str | None) -> None:
+    """Every uncertain value the robust task may fly must make a valid scenario: each bound (a normal value: its
+    1e-6 and 1 - 1e-6 quantiles), one key at a time."""
+    for value in uncertainty.values:
+        low, high = value.distribution.bounds
+        if not value.distribution.bounded:
+            low, high = value.distribution.quantile(1e-6), value.distribution.quantile(1.0 - 1e-6)
+        for end in (low, high):
+            try:
+                check_physical_bounds(scenario_at(scenario, {value.path: value.shift(scenario) + end}))
+            except ParameterError as exc:
+                raise ScenarioError(f"the uncertain value {uncertainty.shown(value.path, value.shift(scenario) + end)} makes an invalid "
+                                    f"scenario: {exc.message}", source, f"uncertainty.{value.path}") from None
 
 
 #: Longest ``auto`` flight unless ``simulation.max_duration`` / ``optimize.max_horizon`` says otherwise. [s]

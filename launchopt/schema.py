@@ -24,6 +24,7 @@ from . import registry
 from .errors import ScenarioError
 from .params import Burn, Scenario, SimulationSettings
 from .registry import Parameter
+from .settings import RobustMethod
 from .settings import OptimizeTask
 from .wind import PROFILES, Gust, Turbulence
 
@@ -135,7 +136,19 @@ SCHEMA["optimize"] = {
     "burners_allowed": Key(boolean=True),
     "final_height_min": _q("m"),
     "final_vertical_speed_min": _q("m/s"),
+    "robust": Key(unit=None),  # ROBUST_SCHEMA
 }
+#: ``optimize.robust``: how one decision holds for the uncertain values (:class:`launchopt.settings.RobustSettings`).
+ROBUST_SCHEMA = {
+    "method": Key(choices=tuple(m.value for m in RobustMethod), enum=RobustMethod, required=True),
+    "risk": _q(""),
+    "confidence": _q(""),
+    "samples": Key(integer=True),
+    "seed": Key(integer=True),
+}
+#: The top-level ``uncertainty:`` block: dotted keys of the sections above, each to a distribution
+#: (:func:`launchopt.uncertainty.parse_uncertainty`).
+SCHEMA["uncertainty"] = Key(unit=None)
 #: Sections a scenario file must have: the Scenario fields without a default.
 REQUIRED_SECTIONS = tuple(f.name for f in dataclasses.fields(Scenario) if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
 

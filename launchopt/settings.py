@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import TYPE_CHECKING
 
 from .checks import check_range
 from .errors import ParameterError
 
-__all__ = ["Task", "OptimizeTask", "OptimizeSettings", "AUTO"]
+if TYPE_CHECKING:  # the type only: launchopt.uncertainty is a leaf module, imported by the reader
+    from .uncertainty import Uncertainty
+
+__all__ = ["Task", "OptimizeTask", "OptimizeSettings", "RobustMethod", "RobustSettings", "AUTO", "MIN_VERIFICATION_SAMPLES"]
 
 #: ``optimize.horizon: auto``: the flight lasts until the last obstacle is passed (plus ``tail``).
 AUTO = "auto"
@@ -45,6 +49,58 @@ def _number(name: str, value, low: float, high: float, unit: str) -> None:
     check_range(name, value, low, high, unit)
 
 
+class RobustMethod(str, Enum):
+    """How ``optimize.robust`` treats the ``uncertainty:`` block (README, "Plans that hold under uncertainty")."""
+
+    WORST_CASE = "worst_case"  #: clear every value in the bounds of the uncertain values
+    CHANCE = "chance"  #: P(strike) <= risk over their distributions
+
+
+#: The fewest launches of the Monte Carlo that verifies a robust answer.
+MIN_VERIFICATION_SAMPLES = 10_000
+
+
+@dataclass(frozen=True)
+class RobustSettings:
+    """The ``optimize.robust`` block: one decision that holds for every uncertain value (or all but ``risk``).
+
+    Attributes
+    ----------
+    method : RobustMethod
+        worst_case or chance.
+    risk : float or None
+        chance: the largest P(strike) allowed (required); worst_case: not used. [-]
+    confidence : float
+        Of the Wilson interval of the verification's P(strike). [-]
+    samples : int
+        Launches of the verification Monte Carlo (and of the chance design sample). [-]
+    seed : int
+        Of every random draw (design and verification streams are independent children of it).
+    """
+
+    method: RobustMethod = RobustMethod.WORST_CASE
+    risk: float | None = None
+    confidence: float = 0.95
+    samples: int = MIN_VERIFICATION_SAMPLES
+    seed: int = 0
+
+    def __post_init__(self):
+        if not isinstance(self.method, RobustMethod):
+            raise ParameterError("method", f"expected one of {', '.join(m.value for m in RobustMethod)}, got {self.method!r}")
+        if self.method is RobustMethod.CHANCE and self.risk is None:
+            raise ParameterError("risk", "the chance method needs the largest P(strike) allowed, such as risk: 0.01")
+        if self.risk is not None:
+            if self.method is RobustMethod.WORST_CASE:
+                raise ParameterError("risk", "worst_case clears every value in the bounds; risk is the chance method's")
+            _number("risk", self.risk, 1e-4, 0.5, "")
+        if isinstance(self.confidence, bool) or not isinstance(self.confidence, (int, float)) or not 0.5 <= self.confidence < 1.0:
+            raise ParameterError("confidence", f"expected a confidence level in [0.5, 1) such as 0.95, got {self.confidence!r}")
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or not MIN_VERIFICATION_SAMPLES <= self.samples <= 1_000_000:
+            raise ParameterError("samples", f"expected a whole number in [{MIN_VERIFICATION_SAMPLES}, 1000000], got {self.samples!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**63:
+            raise ParameterError("seed", f"expected a whole number >= 0, got {self.seed!r}")
+
+
 @dataclass(frozen=True)
 class OptimizeSettings:
     """The ``optimize:`` block: task, horizon, discretisation and requirements."""
@@ -64,6 +120,8 @@ class OptimizeSettings:
     final_vertical_speed_min: float | None = None  #: optional terminal requirement. [m/s]
     tail: float = 0.0  #: auto horizon: time flown after passing the last obstacle (ground checked over it). [s]
     max_horizon: float = 600.0  #: auto horizon: the longest flight; an obstacle not passed by then is not reached. [s]
+    robust: RobustSettings | None = None  #: one decision for every uncertain value (``optimize.robust``), or None
+    uncertainty: "Uncertainty | None" = None  #: the scenario's ``uncertainty:`` block, which ``robust`` reads
 
     def __post_init__(self):
         if not isinstance(self.task, Task):
@@ -88,6 +146,11 @@ class OptimizeSettings:
             _number("final_height_min", self.final_height_min, 0.0, 10000.0, "m")
         if self.final_vertical_speed_min is not None:
             _number("final_vertical_speed_min", self.final_vertical_speed_min, -20.0, 20.0, "m/s")
+        if self.robust is not None and not isinstance(self.robust, RobustSettings):
+            raise ParameterError("robust", f"expected RobustSettings, got {self.robust!r}")
+        if self.robust is not None and self.uncertainty is None:
+            raise ParameterError("robust", "a robust task needs the uncertain values: add an uncertainty: block such as "
+                                 "{wind.speed: {interval: [9 kn, 13 kn]}}")
 
     def auto_horizon(self, has_obstacles: bool) -> bool:
         """Whether the flight's end is the passing of the last obstacle (explicit auto, or the default with obstacles)."""

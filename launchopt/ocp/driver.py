@@ -8,7 +8,9 @@
    the longest flight, no other flight has: ``not_reached``, with the answer
    for the ground alone over that flight (:func:`not_reached_result`);
 2. **phases**: the obstacle edges it crosses (and the reaction delay) as phase
-   boundaries (:func:`~launchopt.ocp.phases.plan_phases`);
+   boundaries (:func:`~launchopt.ocp.phases.plan_phases`); several flights with
+   controls share one burn plan on a common grid of fixed times, each a phase
+   boundary of every flight (:mod:`launchopt.ocp.shared`);
 3. **build**: the collocation NLP, once per structure (:func:`~launchopt.ocp.launch.launch_nlp`);
 4. **solve**: one Ipopt call;
 5. **verify**: a converged optimum is re-simulated and every constraint checked
@@ -33,6 +35,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..model import Model, ModelOptions, build_model, model_options
+from ..integrate import crossing_time
 from ..obstacles import ClearanceRequirement
 from .flight import free_flight
 from .horizon import Span, cut_guess, flight_end_words, flight_intervals, flight_span, ground_only, not_reached_message
@@ -42,6 +45,7 @@ from .phases import PhasePlan, plan_phases
 from .plan import PilotPlan, pilot_burns, verify_plan
 from .result import OptimizationResult, OptimizationStatus, status_from_ipopt
 from .schedule import BurnerSchedule, hottest_schedule, verify_schedule
+from .shared import ControlGrid, control_grid
 from .solution import burner_schedule, celsius, collocation_trajectory
 from .spec import Flight, SolveOptions, Specification
 from .values import launch_values, merge_values
@@ -61,12 +65,19 @@ class _Planned:
     parameters: np.ndarray
     guess_t: np.ndarray
     guess_states: np.ndarray
-    plan: PhasePlan
+    plan: PhasePlan | None  #: None until :func:`_plan`
     hottest: BurnerSchedule | None  #: the guess's burner fraction (with controls)
+
+    @property
+    def first_crossing(self) -> float:
+        """When the guess first reaches an obstacle edge (its end without one). [s]"""
+        x = self.guess_states[:, self.model.state_index("x")]
+        times = [crossing_time(self.guess_t, x, edge) for o in self.flight.clearance.obstacles for edge in o.edges()]
+        return min([t for t in times if t is not None], default=float(self.guess_t[-1]))
 
 
 def _guess(spec: Specification, flight: Flight, options: SolveOptions) -> _Planned | str:
-    """The diagnosis flight of ``flight`` cut at its end and its phase plan; a str (why) when it does not pass the last obstacle."""
+    """The diagnosis flight of ``flight`` cut at its end (not yet planned); a str (why) when it does not pass the last obstacle."""
     scenario, clearance, limit = flight.scenario, flight.clearance, spec.constraints.max_temperature
     model_opts = model_options(scenario, smooth_abs=options.smooth_abs)
     model = build_model(model_opts)
@@ -85,20 +96,39 @@ def _guess(spec: Specification, flight: Flight, options: SolveOptions) -> _Plann
         end = states[-1]
         return not_reached_message(span, clearance, end[ix], end[model.state_index("z")], spec.flight_words())
     t, states = cut
-    fixed = (spec.reaction_delay,) if spec.reaction_delay > 0.0 else ()
-    if span.auto and fixed and spec.reaction_delay >= t[-1] - 1e-6:
+    if span.auto and spec.reaction_delay > 0.0 and spec.reaction_delay >= t[-1] - 1e-6:
         raise ParameterError("reaction_delay", f"expected a reaction delay before the flight passes the last obstacle "
                              f"({t[-1]:.1f} s for the hottest flight), got {spec.reaction_delay:g} s")
-    plan = plan_phases(clearance, t, states[:, ix], flight_intervals(span, options.intervals, float(t[-1])), fixed_times=fixed)
-    return _Planned(flight, span, model_opts, model, p, t, states, plan, hottest)
+    return _Planned(flight, span, model_opts, model, p, t, states, None, hottest)
 
 
-def _build(spec: Specification, planned: list[_Planned], options: SolveOptions) -> tuple[LaunchNlp, float, dict]:
+def _shared_grid(spec: Specification, planned: list[_Planned]) -> ControlGrid | None:
+    """With several flights and controls, the common grid of the one burn plan they share; else None."""
+    if spec.controls is None or len(planned) < 2:
+        return None
+    return control_grid(spec.reaction_delay, min(f.first_crossing for f in planned))
+
+
+def _plan(planned: _Planned, options: SolveOptions, delay: float, grid: ControlGrid | None) -> _Planned:
+    """``planned`` with its phase plan: its obstacle edges and the fixed times (the delay, or the common grid)."""
+    fixed = grid.times if grid is not None else ((delay,) if delay > 0.0 else ())
+    intervals = flight_intervals(planned.span, options.intervals, float(planned.guess_t[-1]))
+    if grid is not None:  # at least three intervals a phase
+        edges = sum(len(o.edges()) for o in planned.flight.clearance.obstacles)
+        intervals = max(intervals, 3 * (len(fixed) + edges + 1))
+    x = planned.guess_states[:, planned.model.state_index("x")]
+    return replace(planned, plan=plan_phases(planned.flight.clearance, planned.guess_t, x, intervals, fixed_times=fixed))
+
+
+def _build(spec: Specification, planned: list[_Planned], options: SolveOptions,
+           grid: ControlGrid | None = None) -> tuple[LaunchNlp, float, dict]:
     """The built NLP (cached per structure), its build time and its solve keywords."""
-    structures = tuple(FlightStructure.of(f.options, f.plan, f.span.auto) for f in planned)
+    structures = tuple(FlightStructure.of(f.options, f.plan, f.span.auto, () if grid is None else grid.control_map(f.plan))
+                       for f in planned)
     shared = spec.free_initial if len(planned) > 1 else ()
     started = time.perf_counter()
-    problem = launch_nlp(structures, options.scheme.key, spec.controls is not None, spec.objective, options.solver_options, shared)
+    problem = launch_nlp(structures, options.scheme.key, spec.controls is not None, spec.objective, options.solver_options, shared,
+                         0 if grid is None else grid.count)
     build_time = time.perf_counter() - started
     values = []
     for view, f in zip(problem.flights, planned):
@@ -110,7 +140,13 @@ def _build(spec: Specification, planned: list[_Planned], options: SolveOptions) 
             fuel_weight=spec.fuel_weight, guess_controls=None if f.hottest is None else f.hottest.at(f.guess_t)[:, None],
             burners_from=spec.reaction_delay,
         ))
-    return problem, build_time, merge_values(values)
+    merged = merge_values(values)
+    if grid is not None:  # the one burn plan: bounds, guess (the first flight's hottest burns) and scaling of Q
+        upper = grid.upper(planned[0].model.n_controls)
+        merged["bounds"]["Q"] = (0.0, upper)
+        merged["guess"]["Q"] = np.minimum(grid.guess(planned[0].hottest, float(planned[0].guess_t[-1])), upper)
+        merged["scaling"]["shared_control"] = (0.0, 1.0)
+    return problem, build_time, merged
 
 
 def _no_liftoff(spec: Specification) -> OptimizationResult | None:
@@ -185,9 +221,14 @@ def solve(spec: Specification, options: SolveOptions | None = None) -> Optimizat
     why = next((p for p in planned if isinstance(p, str)), None)
     if why is not None:  # not reached: answer what can be answered, the ground over the longest flight
         return not_reached_result(why, solve(*_ground_only(spec, options)), spec.flights[0].clearance)
-    problem, build_time, values = _build(spec, planned, options)
+    grid = _shared_grid(spec, planned)
+    planned = [_plan(p, options, spec.reaction_delay, grid) for p in planned]
+    problem, build_time, values = _build(spec, planned, options, grid)
     solution = problem.nlp.solve(**values)
-    return _result(spec, options, problem, planned, solution, build_time)
+    result = _result(spec, options, problem, planned, solution, build_time)
+    if grid is not None:
+        result.extras["control_grid"] = grid
+    return result
 
 
 def _result(spec: Specification, options: SolveOptions, problem: LaunchNlp, planned: list[_Planned], solution: NlpSolution,

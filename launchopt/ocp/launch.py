@@ -21,7 +21,10 @@ One NLP may hold several flights (the scenarios of a robust task), each with
 its own model parameters, phases and grid. Their blocks are named with the
 flight's prefix (:attr:`FlightNlp.prefix`: none for the first, ``flight1.``,
 ... after it); the states named ``shared`` start from the same release value in
-every flight, and the objective reads the first flight.
+every flight, and the objective reads the first flight. With free controls and
+``shared_controls`` K > 0, q is one block ``Q`` (controls x K) that every
+flight holds through its :attr:`FlightStructure.control_map` (the common grid of
+:mod:`launchopt.ocp.shared`): one burn plan for every flight.
 """
 
 from __future__ import annotations
@@ -100,11 +103,12 @@ class FlightStructure:
     fixed_boundaries: tuple[int, ...] = ()  #: boundaries whose time is an NLP parameter
     sloped_phases: tuple[int, ...] = ()  #: phases with a requirement z >= a + b x, b != 0 (linear constraints)
     free_horizon: bool = False  #: the flight ends a fixed tail after the last boundary (horizon: auto)
+    control_map: tuple[int, ...] = ()  #: per interval, the column of the shared controls ``Q`` it holds (empty: its own ``U``)
 
     @classmethod
-    def of(cls, options: ModelOptions, plan: PhasePlan, free_horizon: bool) -> "FlightStructure":
+    def of(cls, options: ModelOptions, plan: PhasePlan, free_horizon: bool, control_map: tuple[int, ...] = ()) -> "FlightStructure":
         """The structure of a flight planned as ``plan``."""
-        return cls(options, plan.intervals, plan.fixed_boundaries, plan.sloped_phases, free_horizon)
+        return cls(options, plan.intervals, plan.fixed_boundaries, plan.sloped_phases, free_horizon, tuple(control_map))
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,9 +138,12 @@ class FlightNlp:
         return self.prefix + name
 
     def own(self, blocks: Mapping[str, Any]) -> dict[str, Any]:
-        """This flight's entries of a solution's blocks, by their unprefixed names."""
+        """This flight's entries of a solution's blocks, by their unprefixed names (with shared controls, ``U`` from ``Q``)."""
         start = len(self.prefix)
-        return {name[start:]: value for name, value in blocks.items() if name.startswith(self.prefix) and "." not in name[start:]}
+        out = {name[start:]: value for name, value in blocks.items() if name.startswith(self.prefix) and "." not in name[start:]}
+        if self.structure.control_map and "Q" in blocks:
+            out["U"] = np.asarray(blocks["Q"])[:, list(self.structure.control_map)]
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,7 +157,7 @@ class LaunchNlp:
     build_time: float  #: [s]
 
 
-def _transcribe(nlp: NlpBuilder, flight: FlightNlp, first: bool) -> dict[str, Any]:
+def _transcribe(nlp: NlpBuilder, flight: FlightNlp, first: bool, shared_controls=None) -> dict[str, Any]:
     """Declare one flight's parameters, variables and constraints; return the symbols the objective needs."""
     model, scheme, structure, key = flight.model, flight.scheme, flight.structure, flight.key
     nx, nu, d = model.n_states, model.n_controls, scheme.degree
@@ -166,7 +173,9 @@ def _transcribe(nlp: NlpBuilder, flight: FlightNlp, first: bool) -> dict[str, An
     points = nlp.variable(key("Xc"), nx, n * d, scaling=key("state"))
     durations = nlp.variable(key("durations"), len(intervals), 1, scaling=key("duration"))
     lengths = [durations[k] / count for k, count in enumerate(intervals) for _ in range(count)]
-    if flight.free_controls:
+    if flight.free_controls and structure.control_map:
+        controls = ca.horzcat(*[shared_controls[:, c] for c in structure.control_map for _ in range(d)])
+    elif flight.free_controls:
         held = nlp.variable(key("U"), nu, n, scaling=key("control"))
         controls = ca.horzcat(*[held[:, j] for j in range(n) for _ in range(d)])
     else:
@@ -217,6 +226,7 @@ def launch_nlp(
     objective: Objective,
     ipopt_options: tuple[tuple[str, Any], ...] = (),
     shared: tuple[str, ...] = (),
+    shared_controls: int = 0,
 ) -> LaunchNlp:
     """Build (once per structure) the collocation NLP of a launch.
 
@@ -235,6 +245,10 @@ def launch_nlp(
         Extra solver options (hashable form).
     shared : tuple of str
         States whose release value every flight shares (with several flights).
+    shared_controls : int
+        With free controls, K > 0: one block ``Q`` of K held values (scaling
+        group ``shared_control``) for every flight whose structure has a
+        ``control_map``.
 
     Notes
     -----
@@ -254,10 +268,15 @@ def launch_nlp(
     started = time.perf_counter()
     scheme = collocation_scheme(*scheme_key)
     nlp = NlpBuilder("launch")
+    common = None
+    if free_controls and shared_controls:
+        n_controls = build_model(flights[0].options).n_controls
+        nlp.scaling("shared_control", n_controls)
+        common = nlp.variable("Q", n_controls, shared_controls, scaling="shared_control")
     parts, views = [], []
     for index, structure in enumerate(flights):
         view = FlightNlp(build_model(structure.options), scheme, structure, free_controls, "" if index == 0 else f"flight{index}.")
-        parts.append(_transcribe(nlp, view, index == 0))
+        parts.append(_transcribe(nlp, view, index == 0, common))
         views.append(view)
     first = parts[0]
     model = views[0].model

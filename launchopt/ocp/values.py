@@ -175,7 +175,7 @@ def launch_values(
     if plan.sloped_phases:
         sloped = [plan.bounds[k] for k in plan.sloped_phases]
         values["parameters"][key("slopes")] = np.array([[b.intercept for b in sloped], [b.slope for b in sloped]])
-    if flight.free_controls:
+    if flight.free_controls and not flight.structure.control_map:  # shared controls: the caller sets Q
         values["bounds"][key("U")], values["guess"][key("U")] = _control_values(flight, plan, node_times, guess_t, guess_controls, burners_from)
     return values
 
