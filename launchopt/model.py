@@ -255,7 +255,7 @@ def _signed_square(v, eps: float):
 
 def model_options(scenario: Scenario, smooth_abs: float = 0.0, ground: bool = False) -> ModelOptions:
     """The structural options a scenario needs (wind profile and structure, thermal model, ground model)."""
-    wind = wind_profiles.wind_structure(scenario.wind, _longest_flight(scenario))
+    wind = wind_profiles.wind_structure(scenario.wind, _longest_flight(scenario), scenario.simulation.step)
     return ModelOptions(wind_profile=scenario.wind.profile, thermal=scenario.thermal.model, ground=ground, smooth_abs=smooth_abs,
                         wind_points=wind.points, gusts=wind.gusts, turbulence_knots=wind.turbulence_knots, turbulence_step=wind.turbulence_step)
 

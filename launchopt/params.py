@@ -488,7 +488,7 @@ class Scenario:
     def wind_extremes(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(height, speed) of the least and of the greatest wind from the release height to the ceiling, gusts included. [m], [m/s]"""
         (low_height, least), (high_height, greatest) = speed_range(self.wind, self.launch.height, self.ceiling)
-        lull, gust = time_varying_range(self.wind, self.simulation.duration)
+        lull, gust = time_varying_range(self.wind, self.simulation.duration, self.simulation.step)
         return (low_height, least + lull), (high_height, greatest + gust)
 
     @property
@@ -572,7 +572,7 @@ def _check_wind(wind: Wind, launch: Launch, simulation: SimulationSettings):
     if ceiling < release:
         raise ParameterError("simulation.max_height", f"expected a ceiling at or above the release height {release:g} m, got {ceiling:g} m")
     samples = speed_samples(wind, release, ceiling)
-    lull, gust = time_varying_range(wind, simulation.duration) if wind.gusts or wind.turbulence is not None else (0.0, 0.0)
+    lull, gust = time_varying_range(wind, simulation.duration, simulation.step) if wind.gusts or wind.turbulence is not None else (0.0, 0.0)
     if lull or gust:
         samples = samples + tuple((h, w + change) for h, w in samples for change in (lull, gust))
     height, speed = max(samples, key=lambda hw: abs(hw[1]))

@@ -47,6 +47,7 @@ import enum
 import functools
 import importlib
 import pkgutil
+import re
 from typing import Mapping
 
 import numpy as np
@@ -55,13 +56,14 @@ from ..errors import ParameterError, ParameterTypeError, brief
 from ..registry import check_fields, choice, parameters
 from .gusts import GUST_FIELDS, Gust, gust_range, gust_speed, gust_symbol, gust_values
 from .profile import MAX_WIND_SPEED, PROFILES, Common, Profile
-from .turbulence import Turbulence, TurbulenceModel, turbulence_knots, turbulence_series, turbulence_speed, turbulence_symbol
+from .turbulence import Turbulence, TurbulenceModel, knot_step, spline_values, turbulence_coefficients, turbulence_knots, turbulence_speed
+from .turbulence import turbulence_symbol
 
 __all__ = [
     "Wind", "WindProfile", "Profile", "PROFILES", "DEFAULT_PROFILE", "MAX_WIND_SPEED", "profile_class",
     "parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_range",
     "Gust", "Turbulence", "TurbulenceModel", "WindStructure", "wind_structure", "wind_expression", "time_varying_range",
-    "time_varying_speed",
+    "time_varying_speed", "with_value",
 ]
 
 #: Modules of this package that declare no profile.
@@ -95,11 +97,12 @@ class _WindMethods:
     """What :class:`Wind` adds to its fields."""
 
     def __post_init__(self):
+        if isinstance(self.profile, WindProfile):  # the profile's own checks first: a table's readings before the speed they give
+            for name in ("gusts", *(name for name, spec in parameters(profile_class(self.profile)) if spec.unit is None)):
+                if isinstance(getattr(self, name), list):
+                    object.__setattr__(self, name, tuple(getattr(self, name)))  # frozen: a list given is kept as a tuple
+            self.shape.check()
         check_fields(self)
-        for name in ("gusts", *(name for name, spec in parameters(profile_class(self.profile)) if spec.unit is None)):
-            if isinstance(getattr(self, name), list):
-                object.__setattr__(self, name, tuple(getattr(self, name)))  # frozen: a list given is kept as a tuple
-        self.shape.check()
         _check_gusts(self.gusts)
         if self.turbulence is not None and not isinstance(self.turbulence, Turbulence):
             raise ParameterTypeError("turbulence", f"expected a launchopt.wind.Turbulence or None, got {type(self.turbulence).__name__} "
@@ -137,6 +140,39 @@ def _wind_class() -> type:
 
 #: The wind of a scenario: ``speed``, ``profile``, every profile's own fields, ``height_offset``; frozen, checked.
 Wind = _wind_class()
+
+
+_GUST_KEY = re.compile(r"^gusts\[(\d+)\]\.(start|duration|amplitude)$")
+
+
+def with_value(wind: Wind, key: str, value) -> Wind:
+    """``wind`` with one value replaced, checked as any Wind: a field (``speed``), a gust's or the turbulence's.
+
+    ``key`` is written as the file's key path below ``wind.``: ``speed``,
+    ``gusts[0].amplitude``, ``turbulence.intensity``. [SI]
+
+    Raises
+    ------
+    KeyError
+        A key that names no value of this wind (a gust it does not have).
+    ParameterError
+        The value is out of its range, or makes the wind invalid.
+    """
+    match = _GUST_KEY.match(key)
+    if match:
+        index, name = int(match.group(1)), match.group(2)
+        if index >= len(wind.gusts):
+            raise KeyError(f"wind.{key}: the wind has {len(wind.gusts)} gust(s)")
+        gusts = list(wind.gusts)
+        gusts[index] = dataclasses.replace(gusts[index], **{name: value})
+        return dataclasses.replace(wind, gusts=tuple(gusts))
+    if key.startswith("turbulence."):
+        if wind.turbulence is None:
+            raise KeyError(f"wind.{key}: the wind has no turbulence")
+        return dataclasses.replace(wind, turbulence=dataclasses.replace(wind.turbulence, **{key.split(".", 1)[1]: value}))
+    if key not in wind.__dataclass_fields__:
+        raise KeyError(f"wind.{key}: not a value of the wind")
+    return dataclasses.replace(wind, **{key: value})
 
 
 def _check_gusts(gusts) -> None:
@@ -183,11 +219,17 @@ class WindStructure:
         return self.gusts > 0 or self.turbulence_knots > 0
 
 
-def wind_structure(wind: Wind, horizon: float = 0.0) -> WindStructure:
-    """The structure of ``wind``; turbulence knots cover [0, ``horizon``] (the longest flight, [s])."""
+def wind_structure(wind: Wind, horizon: float = 0.0, integration_step: float = 0.1) -> WindStructure:
+    """The structure of ``wind``; turbulence knots cover [0, ``horizon``] (the longest flight, [s]).
+
+    The knots are ``turbulence.step`` apart, by default a multiple of ``integration_step``
+    (:func:`launchopt.wind.turbulence.knot_step`). [s]
+    """
     turbulence = wind.turbulence
-    knots = turbulence_knots(turbulence, horizon) if turbulence is not None else 0
-    return WindStructure(wind.profile, wind.shape.points, len(wind.gusts), knots, turbulence.step if turbulence is not None else 0.0)
+    if turbulence is None:
+        return WindStructure(wind.profile, wind.shape.points, len(wind.gusts))
+    step = knot_step(turbulence, integration_step)
+    return WindStructure(wind.profile, wind.shape.points, len(wind.gusts), turbulence_knots(turbulence, horizon, step), step)
 
 
 def _structure(structure: WindStructure | WindProfile) -> WindStructure:
@@ -202,7 +244,7 @@ def parameter_names(structure: WindStructure | WindProfile) -> tuple[str, ...]:
     structure = _structure(structure)
     own = profile_class(structure.profile).symbol_names(structure.points)
     gusts = tuple(gust_symbol(k, name) for k in range(structure.gusts) for name in GUST_FIELDS)
-    turbulence = tuple(turbulence_symbol(k) for k in range(structure.turbulence_knots))
+    turbulence = tuple(turbulence_symbol(k) for k in range(structure.turbulence_knots + 2 if structure.turbulence_knots else 0))
     return (_SYMBOLS["speed"], _SYMBOLS["height_offset"], *own, *gusts, *turbulence)
 
 
@@ -220,7 +262,8 @@ def parameter_value(wind: Wind, name: str, structure: WindStructure | None = Non
     if name.startswith("wind_turbulence_"):
         if structure is None or wind.turbulence is None:
             raise ValueError(f"{name}: a turbulence knot needs a wind with turbulence and its structure")
-        return float(turbulence_series(wind.turbulence, float(wind.speed), structure.turbulence_knots)[int(name[len("wind_turbulence_"):])])
+        coefficients = turbulence_coefficients(wind.turbulence, float(wind.speed), structure.turbulence_knots, structure.turbulence_step)
+        return float(coefficients[int(name[len("wind_turbulence_"):])])
     return wind.shape.symbol_values()[name]
 
 
@@ -252,7 +295,7 @@ def time_varying_speed(structure: WindStructure, time, symbols: Mapping[str, obj
     gusts = [tuple(symbols[gust_symbol(k, name)] for name in GUST_FIELDS) for k in range(structure.gusts)]
     total = gust_speed(time, gusts)
     if structure.turbulence_knots:
-        values = [symbols[turbulence_symbol(k)] for k in range(structure.turbulence_knots)]
+        values = [symbols[turbulence_symbol(k)] for k in range(structure.turbulence_knots + 2)]
         total = total + turbulence_speed(time, values, structure.turbulence_step)
     return total
 
@@ -322,22 +365,22 @@ def speed_range(wind: Wind, low: float, high: float) -> tuple[tuple[float, float
 
 
 @functools.lru_cache(maxsize=256)
-def time_varying_range(wind: Wind, horizon: float = 0.0) -> tuple[float, float]:
+def time_varying_range(wind: Wind, horizon: float = 0.0, integration_step: float = 0.1) -> tuple[float, float]:
     """(least, greatest) of the gusts plus the turbulence over [0, ``horizon``]; (0, 0) for a steady wind. [m/s]
 
     The gusts' over all time (:func:`launchopt.wind.gusts.gust_range`, exact
     for gusts that do not overlap); with turbulence, the sum sampled at the
-    gusts' samples and the turbulence knots (the series is linear between
-    knots, so its extremes are at knots).
+    gusts' samples and 16 times per turbulence knot interval (the spline may
+    overshoot its knots slightly between them).
     """
     least, greatest = gust_range(wind.gusts)
     turbulence = wind.turbulence
     if turbulence is None:
         return least, greatest
-    structure = wind_structure(wind, horizon)
-    series = turbulence_series(turbulence, float(wind.speed), structure.turbulence_knots)
-    knots = turbulence.step * np.arange(series.size)
-    times = np.concatenate([knots, *(np.linspace(g.start, g.start + g.duration, 513) for g in wind.gusts)])
-    held = np.clip(times, 0.0, knots[-1])
-    total = gust_values(wind.gusts, times) + np.interp(held, knots, series)
-    return min(least, float(total.min()), float(series.min())), max(greatest, float(total.max()), float(series.max()))
+    structure = wind_structure(wind, horizon, integration_step)
+    step = structure.turbulence_step
+    coefficients = turbulence_coefficients(turbulence, float(wind.speed), structure.turbulence_knots, step)
+    times = np.concatenate([np.linspace(0.0, step * (structure.turbulence_knots - 1), 16 * structure.turbulence_knots),
+                            *(np.linspace(g.start, g.start + g.duration, 513) for g in wind.gusts)])
+    total = gust_values(wind.gusts, times) + spline_values(coefficients, step, times)
+    return min(least, float(total.min())), max(greatest, float(total.max()))

@@ -131,7 +131,8 @@ class Table(Profile, name="table"):
     def speed(self, w, h):
         heights, speeds = list(self.heights), list(self.speeds)
         slopes = pchip_slopes(heights, speeds)
-        clamped = ca.fmin(ca.fmax(h, heights[0]), heights[-1])
+        # if_else, not fmin/fmax: at a point exactly on an end the slope is the table's (fmax's derivative would be halved)
+        clamped = ca.if_else(h < heights[0], heights[0], ca.if_else(h > heights[-1], heights[-1], h))
         value = _hermite(clamped, heights[-2], heights[-1], speeds[-2], speeds[-1], slopes[-2], slopes[-1])
         for k in range(len(heights) - 3, -1, -1):  # the segment [h_k, h_k+1) holds h below h_k+1
             segment = _hermite(clamped, heights[k], heights[k + 1], speeds[k], speeds[k + 1], slopes[k], slopes[k + 1])
