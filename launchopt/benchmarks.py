@@ -15,6 +15,7 @@ benchmark cannot rot). Needs SciPy for the peers (``pip install
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -188,50 +189,16 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
     """
     import dataclasses
 
-    from scipy.integrate import solve_ivp
-
-    rng = np.random.default_rng(seed)
-    b = scenario.balloon
-    draws = {
-        "balloon.lift_coefficient": b.lift_coefficient * rng.uniform(0.8, 1.2, samples),
-        "balloon.drag_coefficient_lateral": b.drag_coefficient_lateral * rng.uniform(0.8, 1.2, samples),
-        "balloon.virtual_mass_coefficient": b.virtual_mass_coefficient * rng.uniform(0.8, 1.2, samples),
-    }
-    stop = dataclasses.replace(scenario, ground=dataclasses.replace(scenario.ground, after_contact=launchopt.params.AfterContact.STOP))
-    duration = scenario.simulation.duration
-    peer_finals: list = []
-
-    def peer():
-        peer_finals.clear()
-        for k in range(peer_subset):
-            point = dataclasses.replace(stop, balloon=dataclasses.replace(
-                b, lift_coefficient=draws["balloon.lift_coefficient"][k],
-                drag_coefficient_lateral=draws["balloon.drag_coefficient_lateral"][k],
-                virtual_mass_coefficient=draws["balloon.virtual_mass_coefficient"][k]))
-            y0 = [0.0, scenario.wind.speed, 0.0, 0.0]
-            peer_finals.append(solve_ivp(numpy_peer_rhs(point), (0.0, duration), y0, method="RK45", rtol=1e-8, atol=1e-10).y[:, -1])
-
-    from launchopt.studies.batch import PACK, _Plan, _sample_grid, _use_jit, default_threads
+    from launchopt.studies.batch import _use_jit, default_threads
     from launchopt.studies.execute import available_cpus
 
+    draws = _monte_carlo_draws(scenario.balloon, samples, seed)
+    stop = dataclasses.replace(scenario, ground=dataclasses.replace(scenario.ground, after_contact=launchopt.params.AfterContact.STOP))
+    peer, peer_finals = _monte_carlo_peer(stop, draws, peer_subset)
     out: dict = {}
     compiles = compiler_available()
     default_compiles = _use_jit(None, samples)
-    compile_s = None
-    if default_compiles:  # the one-time cost a first run pays (excluded below: the warm-up call pays it)
-        with tempfile.TemporaryDirectory() as cache:
-            saved = os.environ.get("LAUNCHOPT_CACHE")
-            os.environ["LAUNCHOPT_CACHE"] = cache
-            try:
-                start = time.perf_counter()
-                zeros = _Plan(stop, {key.split(".")[0] for key in draws}, Method.RK4, True, 1).zeros  # the grid simulate_many compiles
-                _sample_grid.__wrapped__(model_options(stop), Method.RK4, stop.simulation.n_steps, True, zeros, PACK)
-                compile_s = time.perf_counter() - start
-            finally:
-                if saved is None:
-                    os.environ.pop("LAUNCHOPT_CACHE")
-                else:
-                    os.environ["LAUNCHOPT_CACHE"] = saved
+    compile_s = _first_compile_seconds(stop, draws) if default_compiles else None  # excluded below: the warm-up call pays it
     variants = {
         "default": lambda: out.__setitem__("default", launchopt.simulate_many(stop, draws, method="rk4")),
         "one_cpu": lambda: _on_one_cpu(lambda: out.__setitem__("one_cpu", launchopt.simulate_many(stop, draws, method="rk4", threads=1))),
@@ -239,14 +206,6 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
     }
     medians = interleaved_medians({"peer": peer, **variants}, rounds)
     peer_scaled = medians["peer"] * samples / peer_subset
-    finals = np.array(peer_finals)
-    columns = out["default"]
-    finals_of = {name: np.column_stack([out[name][k] for k in ("final_distance_m", "final_height_m", "final_vertical_speed_m_s")])
-                 for name in variants}
-    ours_final = np.column_stack([columns["final_distance_m"][:peer_subset], columns["final_height_m"][:peer_subset]])
-    contact = np.isfinite(columns["ground_contact_time_s"][:peer_subset])
-    relative = np.abs(ours_final[~contact] - finals[~contact][:, [0, 2]]) / np.maximum(1.0, np.abs(finals[~contact][:, [0, 2]]))
-    scale = np.maximum(1.0, np.abs(finals_of["interpreted"]))
     return {
         "samples": samples,
         "rounds": rounds,
@@ -264,13 +223,84 @@ def bench_monte_carlo(scenario, samples: int, peer_subset: int, rounds: int, see
         "one_cpu_pinned": _PINNED.get("ok", False),
         "ours_interpreted_s": medians["interpreted"],
         "speedup_interpreted": peer_scaled / medians["interpreted"],
-        "max_relative_difference_compiled_vs_interpreted": float(np.max(np.abs(finals_of["default"] - finals_of["interpreted"]) / scale)),
-        "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
-        "points_compared_with_peer": int((~contact).sum()),
+        **_monte_carlo_agreement(out, np.array(peer_finals), peer_subset),
         "goal": ">= 50x, final states within 1e-4 relative",
         "note": (f"the solve_ivp loop (one CPU) was timed on {peer_subset} points and scaled to {samples}; medians of {rounds} "
                  "alternating rounds; the one-CPU row (simulate_many and the threads it starts pinned to one CPU) is the like-for-like one"
                  + (f"; compiling the grid once took {compile_s:.1f} s (not in the times: cached on disk)" if compile_s is not None else "")),
+    }
+
+
+def _monte_carlo_draws(balloon, samples: int, seed: int) -> dict[str, np.ndarray]:
+    """C_L, C_Dx and C_vm, each its nominal value times a uniform factor in [0.8, 1.2]."""
+    rng = np.random.default_rng(seed)
+    return {
+        "balloon.lift_coefficient": balloon.lift_coefficient * rng.uniform(0.8, 1.2, samples),
+        "balloon.drag_coefficient_lateral": balloon.drag_coefficient_lateral * rng.uniform(0.8, 1.2, samples),
+        "balloon.virtual_mass_coefficient": balloon.virtual_mass_coefficient * rng.uniform(0.8, 1.2, samples),
+    }
+
+
+def _monte_carlo_peer(stop, draws: dict, count: int):
+    """The peer, a solve_ivp RK45 loop over the first ``count`` draws: ``(run, finals)``, ``run()`` refills ``finals``."""
+    import dataclasses
+
+    from scipy.integrate import solve_ivp
+
+    b, duration = stop.balloon, stop.simulation.duration
+    finals: list = []
+
+    def run():
+        finals.clear()
+        for k in range(count):
+            point = dataclasses.replace(stop, balloon=dataclasses.replace(
+                b, lift_coefficient=draws["balloon.lift_coefficient"][k],
+                drag_coefficient_lateral=draws["balloon.drag_coefficient_lateral"][k],
+                virtual_mass_coefficient=draws["balloon.virtual_mass_coefficient"][k]))
+            y0 = [0.0, stop.wind.speed, 0.0, 0.0]
+            finals.append(solve_ivp(numpy_peer_rhs(point), (0.0, duration), y0, method="RK45", rtol=1e-8, atol=1e-10).y[:, -1])
+
+    return run, finals
+
+
+def _first_compile_seconds(stop, draws: dict) -> float:
+    """The one-time cost a first run pays: compiling the grid simulate_many uses, into an empty cache. [s]"""
+    from launchopt.studies.batch import PACK, _Plan, _sample_grid
+
+    with tempfile.TemporaryDirectory() as cache, _environment("LAUNCHOPT_CACHE", cache):
+        start = time.perf_counter()
+        zeros = _Plan(stop, {key.split(".")[0] for key in draws}, Method.RK4, True, 1).zeros  # the grid simulate_many compiles
+        _sample_grid.__wrapped__(model_options(stop), Method.RK4, stop.simulation.n_steps, True, zeros, PACK)
+        return time.perf_counter() - start
+
+
+@contextlib.contextmanager
+def _environment(name: str, value: str):
+    """The environment variable ``name`` set to ``value`` inside the block, restored (or removed) after it."""
+    saved = os.environ.get(name)
+    os.environ[name] = value
+    try:
+        yield
+    finally:
+        if saved is None:
+            os.environ.pop(name)
+        else:
+            os.environ[name] = saved
+
+
+def _monte_carlo_agreement(out: dict, peer_finals: np.ndarray, peer_subset: int) -> dict:
+    """How far the variants' final states are from each other and ours from the peer's (points without ground contact)."""
+    columns = out["default"]
+    finals_of = {name: np.column_stack([out[name][k] for k in ("final_distance_m", "final_height_m", "final_vertical_speed_m_s")])
+                 for name in ("default", "one_cpu", "interpreted")}
+    ours_final = np.column_stack([columns["final_distance_m"][:peer_subset], columns["final_height_m"][:peer_subset]])
+    contact = np.isfinite(columns["ground_contact_time_s"][:peer_subset])
+    relative = np.abs(ours_final[~contact] - peer_finals[~contact][:, [0, 2]]) / np.maximum(1.0, np.abs(peer_finals[~contact][:, [0, 2]]))
+    scale = np.maximum(1.0, np.abs(finals_of["interpreted"]))
+    return {
+        "max_relative_difference_compiled_vs_interpreted": float(np.max(np.abs(finals_of["default"] - finals_of["interpreted"]) / scale)),
+        "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
+        "points_compared_with_peer": int((~contact).sum()),
     }
 
 
@@ -495,27 +525,51 @@ def main(argv: list[str] | None = None) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmarks of ``args`` (quick, json, problems); print the table. Exit code 0, or 2 for bad input."""
+    problem = _input_problem(args)
+    if problem is not None:  # checked before minutes of benchmarking, not after
+        print(f"launchopt bench: error: {problem}", file=sys.stderr)
+        return 2
+    results = _run_benchmarks(Path(args.problems), args.quick)
+    print_table(results)
+    if args.json:
+        atomic_write_text(args.json, json.dumps(results, indent=2, default=float) + "\n")
+    return 0
+
+
+_NEEDED_PROBLEMS = ("daidzic_case_u.yaml", "powerline_min_fuel.yaml", "study_launch_envelope.yaml")
+
+
+def _input_problem(args: argparse.Namespace) -> str | None:
+    """Why the benchmarks cannot run: SciPy missing, the problems/ folder incomplete, a --json FILE that cannot be written; or None."""
     try:
         import scipy  # noqa: F401 - the peers
     except ImportError:
-        print('launchopt bench: error: the peers need SciPy: pip install "launchopt[bench]"', file=sys.stderr)
-        return 2
+        return 'the peers need SciPy: pip install "launchopt[bench]"'
     problems = Path(args.problems)
-    needed = ("daidzic_case_u.yaml", "powerline_min_fuel.yaml", "study_launch_envelope.yaml")
-    missing = [name for name in needed if not (problems / name).is_file()]
+    missing = [name for name in _NEEDED_PROBLEMS if not (problems / name).is_file()]
     if missing:
-        print(f"launchopt bench: error: {problems}: expected the problems/ folder of the source tree with {', '.join(missing)} "
-              "(give it with --problems DIR)", file=sys.stderr)
-        return 2
+        return f"{problems}: expected the problems/ folder of the source tree with {', '.join(missing)} (give it with --problems DIR)"
     if args.json:
-        target = Path(args.json).resolve()
-        problem = ("is a folder" if target.is_dir() else f"the folder {target.parent} does not exist" if not target.parent.is_dir()
-                   else f"the folder {target.parent} is not writable" if not os.access(target.parent, os.W_OK) else None)
-        if problem:  # checked before minutes of benchmarking, not after
-            print(f"launchopt bench: error: --json {args.json}: {problem}", file=sys.stderr)
-            return 2
+        problem = _unwritable(Path(args.json).resolve())
+        if problem:
+            return f"--json {args.json}: {problem}"
+    return None
+
+
+def _unwritable(target: Path) -> str | None:
+    """Why a file cannot be written at ``target``, or None."""
+    if target.is_dir():
+        return "is a folder"
+    if not target.parent.is_dir():
+        return f"the folder {target.parent} does not exist"
+    if not os.access(target.parent, os.W_OK):
+        return f"the folder {target.parent} is not writable"
+    return None
+
+
+def _run_benchmarks(problems: Path, quick: bool) -> dict:
+    """Every benchmark, at full size or ``quick`` (tiny sizes: ratios not meaningful); the results by benchmark."""
     scenario = launchopt.load_scenario(problems / "daidzic_case_u.yaml")
-    quick = args.quick
     results = {"machine": machine(), "quick": quick}
     results["single_launch"] = bench_single_launch(scenario, 3 if quick else 41)
     results["horizon_growth"] = bench_horizon_growth(scenario, [15, 30] if quick else [15, 30, 60, 120, 240])
@@ -523,10 +577,7 @@ def run(args: argparse.Namespace) -> int:
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
     results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20, 1 if quick else 3)
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
-    print_table(results)
-    if args.json:
-        atomic_write_text(args.json, json.dumps(results, indent=2, default=float) + "\n")
-    return 0
+    return results
 
 
 def print_table(results: dict) -> None:
