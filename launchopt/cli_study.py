@@ -75,24 +75,15 @@ def run(args: argparse.Namespace) -> int:
     from .output import OutputExistsError
     from .studies import ExecutionError, ResultsMismatchError, load_study, run_study
 
-    for name in ("workers", "chunk_size"):
-        value = getattr(args, name, None)
-        if value is not None and value < 1:
-            print(f"launchopt: error: --{name.replace('_', '-')}: expected a whole number >= 1, got {value}", file=sys.stderr)
-            return EXIT_BAD_INPUT
-    from .studies.execute import available_cpus
-
-    cpus = available_cpus()
-    if args.workers is not None and args.workers > cpus:
-        print(f"launchopt: notice: --workers {args.workers} capped at the {cpus} CPU(s) available", file=sys.stderr)
-        args.workers = cpus
+    problem = _count_problem(args)
+    if problem is not None:
+        print(f"launchopt: error: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    _cap_workers(args)
     executor = None
     try:
         study = load_study(args.file)
-        if args.scheduler:
-            from .studies import DaskExecutor
-
-            executor = DaskExecutor(args.scheduler)
+        executor = _executor(args.scheduler)
         start = time.perf_counter()
         with _terminate_as_interrupt():
             report = run_study(
@@ -106,13 +97,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt: failure: {exc}", file=sys.stderr)
         return EXIT_FAILURE
     except KeyboardInterrupt as exc:
-        from .output import staging_path
-
-        staging = staging_path(args.out)
-        where = f"{staging}/results.csv ({args.out} is unchanged until the run completes)" if (args.force or args.resume) and staging.is_dir() else f"{args.out}/results.csv"
-        how = "terminated" if isinstance(exc, _Terminated) else "interrupted"
-        print(f"launchopt: {how}; the finished points are in {where}: run again with --resume", file=sys.stderr)
-        return EXIT_TERMINATED if isinstance(exc, _Terminated) else EXIT_INTERRUPTED
+        return _interrupted(args, terminated=isinstance(exc, _Terminated))
     except LaunchoptError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -128,6 +113,44 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt: {report.internal_errors} point(s) hit an internal error (status internal_error in results.csv); please report it", file=sys.stderr)
         return EXIT_FAILURE
     return EXIT_OK if report.failures == 0 else EXIT_NOT_SUCCESSFUL
+
+
+def _count_problem(args: argparse.Namespace) -> str | None:
+    """What is wrong with --workers or --chunk-size (each a whole number >= 1 when given), or None."""
+    for name in ("workers", "chunk_size"):
+        value = getattr(args, name, None)
+        if value is not None and value < 1:
+            return f"--{name.replace('_', '-')}: expected a whole number >= 1, got {value}"
+    return None
+
+
+def _cap_workers(args: argparse.Namespace) -> None:
+    """At most as many --workers as CPUs are available (with a notice)."""
+    from .studies.execute import available_cpus
+
+    cpus = available_cpus()
+    if args.workers is not None and args.workers > cpus:
+        print(f"launchopt: notice: --workers {args.workers} capped at the {cpus} CPU(s) available", file=sys.stderr)
+        args.workers = cpus
+
+
+def _executor(scheduler: str | None):
+    """A Dask executor on ``scheduler``, or None (local processes)."""
+    if not scheduler:
+        return None
+    from .studies import DaskExecutor
+
+    return DaskExecutor(scheduler)
+
+
+def _interrupted(args: argparse.Namespace, terminated: bool) -> int:
+    """Say where the finished points are after Ctrl-C or SIGTERM; exit code 130 or 143."""
+    from .output import staging_path
+
+    staging = staging_path(args.out)
+    where = f"{staging}/results.csv ({args.out} is unchanged until the run completes)" if (args.force or args.resume) and staging.is_dir() else f"{args.out}/results.csv"
+    print(f"launchopt: {'terminated' if terminated else 'interrupted'}; the finished points are in {where}: run again with --resume", file=sys.stderr)
+    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
 class _Terminated(KeyboardInterrupt):
