@@ -234,32 +234,39 @@ def format_optimization(s: dict) -> str:
     task = s.get("task")
     lines = [f"{_TASK_NAMES.get(task, task)}: {verdict}  [Ipopt: {s.get('solver_status')}, {iterations if iterations is not None else '?'} iterations]",
              f"  {human_text(str(s.get('message')))}"]
-    for obstacle in s.get("obstacles") or []:
-        achieved = obstacle.get("achieved_m")
-        if achieved is None:
-            reached = "not reached"
-        elif achieved <= 0.0:
-            reached = "none (on the ground before it)"
-        else:
-            reached = f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
-        required = obstacle.get("required_m")
-        needs = "?" if required is None else f"{required:.1f} m"
-        distance = obstacle.get("distance_m")
-        where = "" if distance is None else f" at {distance:.0f} m"
-        lines.append(f"  {obstacle.get('name')}{where}: needs {needs}, flies {reached}")
+    lines.extend(_obstacle_line(obstacle) for obstacle in s.get("obstacles") or [])
     burns = [burn or {} for burn in s.get("burn_plan") or []]
     if burns:
-        plan = ", then ".join(f"{b.get('burners')} burner{'' if b.get('burners') == 1 else 's'} {_n(b.get('start_s'), 'g')}-{_n(b.get('end_s'), 'g')} s"
-                              for b in burns)
-        fuel = s.get("burn_plan_fuel_kg")
-        clears = (s.get("burn_plan_verification") or {}).get("clears")
-        lines.append(f"  pilot plan: {plan}" + (f", propane {fuel:.2f} kg" if fuel is not None else "")
-                     + ("; clears every constraint" if clears else "; FAILS a constraint (see the message)"))
+        lines.append(_plan_line(burns, s.get("burn_plan_fuel_kg"), (s.get("burn_plan_verification") or {}).get("clears")))
     verification = s.get("verification")
     if verification is not None and not verification.get("clears"):
         worst = verification.get("max_violation_m")
         lines.append(f"  re-simulation VIOLATES a constraint, worst violation {'unbounded' if worst is None else f'{worst:.3g} m'}")
     return "\n".join(lines)
+
+
+def _obstacle_line(obstacle: dict) -> str:
+    """One obstacle of an optimisation summary: where it stands, the height it needs and the height flown there."""
+    achieved = obstacle.get("achieved_m")
+    if achieved is None:
+        reached = "not reached"
+    elif achieved <= 0.0:
+        reached = "none (on the ground before it)"
+    else:
+        reached = f"{achieved:.1f} m ({achieved / FOOT:.0f} ft)"
+    required = obstacle.get("required_m")
+    needs = "?" if required is None else f"{required:.1f} m"
+    distance = obstacle.get("distance_m")
+    where = "" if distance is None else f" at {distance:.0f} m"
+    return f"  {obstacle.get('name')}{where}: needs {needs}, flies {reached}"
+
+
+def _plan_line(burns: list[dict], fuel: float | None, clears: bool | None) -> str:
+    """The pilot plan in one line: each burn, the propane, and whether its re-simulation clears every constraint."""
+    plan = ", then ".join(f"{b.get('burners')} burner{'' if b.get('burners') == 1 else 's'} {_n(b.get('start_s'), 'g')}-{_n(b.get('end_s'), 'g')} s"
+                          for b in burns)
+    return (f"  pilot plan: {plan}" + (f", propane {fuel:.2f} kg" if fuel is not None else "")
+            + ("; clears every constraint" if clears else "; FAILS a constraint (see the message)"))
 
 
 def _c(kelvin: float | None) -> str:
