@@ -343,6 +343,8 @@ def study_schema() -> tuple[dict[str, Any], dict[str, Any]]:
         "monte_carlo": _monte_carlo(numbers, EVENTS, max_points),
         "outputs": {"anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1}],
                     "description": "Summary fields the figures show (numbers of the task's summary)."},
+        "solver": {"enum": [solver.value for solver in study_spec.StudySolver],
+                   "description": "How optimisation points are solved: auto (default: shooting for one decision, else nlp), nlp, shooting."},
     }
     block = mapping(properties, oneOf=[{"required": ["grid"]}, {"required": ["monte_carlo"]}], allOf=_task_options(tasks))
     return block, _study_definitions(distributions, max_points)

@@ -22,9 +22,13 @@ def rows(directory):
         return list(csv.DictReader(handle))
 
 
-def test_min_launch_temperature_study_matches_optimize_point_by_point(tmp_path):
+@pytest.mark.parametrize("solver, tolerance", [("nlp", 1e-6), ("shooting", 1e-3)])
+def test_min_launch_temperature_study_matches_optimize_point_by_point(tmp_path, solver, tolerance):
+    # nlp: each point is launchopt.optimize itself; shooting: the same answers within 1e-3 K (its
+    # bracket closes at 1e-4 K), the same statuses, and the solver column says which.
     data = read_yaml(ENVELOPE)
     data["study"]["grid"] = {"wind.speed": ["8 kn", "12 kn"], "balloon.inert_mass": ["800 kg", "950 kg"]}
+    data["study"]["solver"] = solver
     study = study_from_dict(data, source=str(ENVELOPE))
     run_study(study, tmp_path / "out", executor=SerialExecutor(), progress=False, figures=False)
     records = rows(tmp_path / "out")
@@ -39,7 +43,8 @@ def test_min_launch_temperature_study_matches_optimize_point_by_point(tmp_path):
         direct = launchopt.optimize(scenario_from_dict(point))
         assert (record["success"] == "True") == direct.success
         if direct.success:
-            assert float(record["min_launch_temperature_K"]) == pytest.approx(direct.objective, abs=1e-6)
+            assert float(record["min_launch_temperature_K"]) == pytest.approx(direct.objective, abs=tolerance)
+        assert record["status"] == direct.status.value and record["solver"] == solver
     # 950 kg cannot clear the line at 120 degC: a record with success False, kept in order.
     assert [r["success"] for r in records] == ["True", "False", "True", "False"]
     assert records[1]["status"] == "infeasible"

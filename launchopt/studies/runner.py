@@ -47,7 +47,7 @@ from .results import (
     write_results,
     write_study_json,
 )
-from .spec import Study, StudyKind
+from .spec import Study, StudyKind, StudySolver
 
 __all__ = ["StudyReport", "run_study", "default_chunk_size", "chunk_sizes"]
 
@@ -275,7 +275,8 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
     """Compute the missing points into ``work`` (rows and study.json saved as they come); returns the record."""
     reused = len(rows)
     missing = [i for i in range(len(study)) if i not in rows]
-    chosen = _choose_executor(executor, workers, len(missing), chunk_size)
+    shooting = study.solver is StudySolver.SHOOTING  # every point together, in this process (its grid on the CPUs' threads)
+    chosen = SerialExecutor() if shooting else _choose_executor(executor, workers, len(missing), chunk_size)
     sizes = chunk_sizes(len(missing), chosen.workers, chunk_size)
     size = max(sizes, default=0)
     events = (study.event,) if study.event else tuple(study.task.events)
@@ -286,7 +287,8 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
         for a, b in zip(starts[:-1], starts[1:])
     ]
     input_keys = [key.path for key in study.keys]
-    run = {"started": started, "executor": chosen.name, "workers": chosen.workers, "chunk_size": size, "chunks": len(sizes), "reused": reused}
+    run = {"started": started, "executor": "shooting" if shooting else chosen.name, "workers": chosen.workers, "chunk_size": size,
+           "chunks": len(sizes), "reused": reused, "solver": None if study.solver is None else study.solver.value}
     record: dict[str, Any] = {"study": study.describe(), "status": "running", "versions": package_versions(), "runs": runs + [run]}
     point_seconds = 0.0
 
@@ -302,7 +304,12 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
     save("running")
     bar = Progress(len(study), reused, progress, study.name, failed=sum(row.get("success") != "True" for row in rows.values()))
     last_write = time.monotonic()
-    stream = chosen.results(jobs)
+    if shooting:
+        from .shooting import shooting_results
+
+        stream = shooting_results(study, missing, sizes)
+    else:
+        stream = chosen.results(jobs)
     try:
         for results in stream:
             for result in results:

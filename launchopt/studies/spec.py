@@ -36,7 +36,7 @@ import difflib
 import hashlib
 import itertools
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from pathlib import Path
 from typing import Any, Mapping
@@ -48,10 +48,10 @@ from ..scenario import read_yaml, scenario_from_dict
 from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, spread_to_si, unit_text_of, value_to_si
 from .tasks import EVENTS, TaskSpec, parse_options, task_spec
 
-__all__ = ["StudyKind", "Study", "load_study", "study_from_dict", "MAX_POINTS", "SUMMARY_FIELDS"]
+__all__ = ["StudyKind", "StudySolver", "Study", "load_study", "study_from_dict", "MAX_POINTS", "SUMMARY_FIELDS"]
 
 MAX_POINTS = 1_000_000
-_STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs")
+_STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs", "solver")
 _MONTE_CARLO_KEYS = ("samples", "seed", "distributions", "event", "confidence")
 _DISTRIBUTIONS = {"normal": ("mean", "standard deviation"), "uniform": ("low", "high"), "triangular": ("low", "mode", "high")}
 _DEFAULT_OUTPUTS = ("max_height_m",)
@@ -85,7 +85,7 @@ _OPTIMIZE_NUMBERS = (
     "verification_temperature_violation_K", "verification_tolerance_m",
 )
 _OPTIMIZE_OTHERS = (
-    "task", "success", "status", "solver_status", "message", "burn_plan", "burn_plan_verification_clears",
+    "task", "success", "status", "solver", "solver_status", "message", "burn_plan", "burn_plan_verification_clears",
     "burn_plan_verification_message", "burner_schedule_edges_s", "burner_schedule_fractions", "verification_clears",
     "diagnosis_clears", "obstacles",
 )
@@ -95,6 +95,14 @@ SUMMARY_FIELDS = {
     "min_launch_temperature": (_OPTIMIZE_NUMBERS, _OPTIMIZE_OTHERS),
     "min_fuel": (_OPTIMIZE_NUMBERS, _OPTIMIZE_OTHERS),
 }
+
+
+class StudySolver(str, Enum):
+    """How a study's optimisation points are solved (``study.solver``)."""
+
+    AUTO = "auto"  #: shooting where the task has one decision, else nlp (the default)
+    NLP = "nlp"  #: each point by launchopt.optimize: collocation and Ipopt
+    SHOOTING = "shooting"  #: all points together by bracketing on batch flights (launchopt.studies.shooting)
 
 
 class StudyKind(str, Enum):
@@ -157,6 +165,7 @@ class Study:
     outputs: tuple[str, ...] = _DEFAULT_OUTPUTS
     distributions: dict = field(default_factory=dict)
     source: str | None = None
+    solver: StudySolver | None = None  #: NLP or SHOOTING for an optimisation task (``auto`` resolved), else None
 
     def __len__(self) -> int:
         return len(self.points)
@@ -197,6 +206,7 @@ class Study:
             "confidence": self.confidence,
             "distributions": self.distributions,
             "fingerprint": self.fingerprint(),
+            "solver": None if self.solver is None else self.solver.value,
         }
 
 
@@ -242,7 +252,28 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
     else:
         study = _monte_carlo(block["monte_carlo"], spec, source, common)
     _check_outputs(study, source)
-    return study
+    return replace(study, solver=_solver(block.get("solver", StudySolver.AUTO.value), study, scenario, source))
+
+
+def _solver(raw: Any, study: Study, scenario, source: str | None) -> StudySolver | None:
+    """``study.solver`` resolved: shooting for a task of one decision (auto), nlp otherwise; None for simulate."""
+    valid = ", ".join(s.value for s in StudySolver)
+    if not isinstance(raw, str) or raw not in {s.value for s in StudySolver}:
+        raise ScenarioError(f"expected one of {valid}, got {raw!r}", source, "study.solver")
+    solver = StudySolver(raw)
+    if study.task.name not in SUMMARY_FIELDS or study.task.name == "simulate":
+        if solver is not StudySolver.AUTO:
+            raise ScenarioError(f"solver applies to the optimisation tasks, not to {study.task.name!r}", source, "study.solver")
+        return None
+    settings = scenario.optimize
+    one_decision = (study.task.name == "min_launch_temperature" and (settings is None or (not settings.burners_allowed and settings.robust is None))
+                    and not any(k.path == "optimize.burners_allowed" for k in study.keys))
+    if solver is StudySolver.SHOOTING and not one_decision:
+        raise ScenarioError("shooting solves a task of one decision: min_launch_temperature without burners (optimize.burners_allowed "
+                            "false, not varied, no optimize.robust); use nlp or auto", source, "study.solver")
+    if solver is StudySolver.AUTO:
+        return StudySolver.SHOOTING if one_decision else StudySolver.NLP
+    return solver
 
 
 def _check_task_needs(task: str, scenario, source: str | None) -> None:

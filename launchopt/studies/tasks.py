@@ -206,10 +206,11 @@ def optimize_task(task: str, scenario, options: Mapping[str, Any]) -> dict:
     with the scenario's optimize block.
 
     ``success`` is the result's: Ipopt converged and the re-simulation clears
-    everything; an infeasible point is a record with success False.
+    everything; an infeasible point is a record with success False. The
+    summary's ``solver`` is ``nlp``.
     """
     from ..optimize import optimize
 
     result = optimize(scenario, task=task)
-    summary = result.summary()
+    summary = {**result.summary(), "solver": "nlp"}  # the column that tells it from launchopt.studies.shooting's rows
     return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}

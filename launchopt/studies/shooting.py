@@ -1,0 +1,408 @@
+"""The shooting solver: a study's one-decision points solved together by bracketing on batch flights.
+
+``min_launch_temperature`` without burners (a frozen envelope, or an open one
+that only cools) has one decision, the release temperature T, and its answer
+is the least T whose flight clears everything: the root of the flight's
+clearance g(T), the worst margin over the ground and the obstacles
+(:func:`~launchopt.studies.flights.clearance_margins`), over the flight the
+optimisation plans (``horizon: auto``: until the last obstacle is passed plus
+the tail; or the fixed horizon). Every point of a study is solved at once:
+
+1. **ends**: each point's flights released at ambient and at the never-exceed
+   temperature, in one batch call. The hot flight not passing the last
+   obstacle within the longest flight is ``not_reached`` (answered over the
+   ground alone, as :func:`launchopt.ocp.driver.solve` does); failing even hot
+   is the diagnosis (``infeasible``, the balloon not lifting off included);
+   holding at ambient is the answer itself;
+2. **bracket**: every open bracket takes one trial per iteration
+   (:class:`~launchopt.studies.bracket.Brackets`, ITP), all the trials of the
+   batch in one batch call, until each is at most :data:`TOLERANCE` wide; the
+   answer is its end that holds;
+3. **error check**: the answers flown again at half the step; the change of g
+   over the bracket's slope estimates the answer's error in kelvin, which must
+   be within :data:`TOLERANCE` (else the point is solved again at half the step);
+4. **verification**: every answer is re-simulated by the optimisation's own
+   verification (:func:`launchopt.ocp.verify.verify_launch`, cvodes at tight
+   tolerance) before it is called a success.
+
+The results are :class:`~launchopt.ocp.OptimizationResult` summaries with the
+NLP path's statuses and messages, and ``solver: shooting``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import Any, Iterator
+
+import numpy as np
+
+from ..compiled import compiler_available, jit_setting
+from ..errors import LaunchoptError, ParameterError, ScenarioError, SolverError
+from ..model import build_model, model_options
+from ..obstacles import ClearanceRequirement
+from ..ocp.driver import diagnose, not_reached_result
+from ..ocp.horizon import flight_end_words, flight_span, ground_only, not_reached_message
+from ..ocp.result import CollocationTrajectory, OptimizationResult, OptimizationStatus
+from ..ocp.solution import celsius
+from ..ocp.tasks import release_temperature_task
+from ..ocp.verify import verify_launch
+from ..scenario import scenario_from_dict
+from ..settings import OptimizeSettings
+from .bracket import Brackets
+from .execute import PointResult, available_cpus
+from .flights import Grid, clearance_margins, fly
+from .keys import apply_inputs
+from .results import flatten, make_row
+from .tasks import EVENTS
+
+__all__ = ["TOLERANCE", "STEP", "shooting_results", "solve_scenarios"]
+
+#: Each answer is within this of the root of the clearance (the bracket's width). [K]
+TOLERANCE = 1e-4
+#: RK4 step of the batch flights (RK4 at 0.1 s is within 1e-7 m of cvodes for case U; the error check measures it). [s]
+STEP = 0.1
+_BATCH = 256  #: points solved together (bounds the memory: points x states x samples)
+_MAX_ITERATIONS = 60
+_HALVINGS = 2  #: at most this many step halvings for a point whose error check fails
+#: Without LAUNCHOPT_JIT, the grid is compiled from this many launches on (as simulate_many's AUTO_JIT_POINTS).
+_JIT_LAUNCHES = 1000
+_TRIALS_PER_POINT = 12  #: about the launches a point takes (its ends, the bracket and the check)
+
+
+@dataclass(frozen=True)
+class _Point:
+    """One prepared point: its task, flight and the batch inputs."""
+
+    index: int
+    spec: Any  #: the task's Specification (one flight)
+    model: Any
+    p: np.ndarray
+    x0: np.ndarray  #: release state; its T_g is the decision
+    low: float  #: ambient [K]
+    span: Any
+
+    @property
+    def flight(self):
+        return self.spec.flights[0]
+
+    @property
+    def limit(self) -> float:
+        return self.spec.constraints.max_temperature
+
+    def key(self) -> tuple:
+        """What a batch shares: the model, the flight's length and end, the obstacles' edge counts."""
+        clearance = self.flight.clearance
+        return (self.model.options, self.span.auto, self.span.duration, self.span.end_distance, self.span.tail,
+                tuple(len(o.edges()) for o in clearance.obstacles))
+
+
+@dataclass
+class _Root:
+    """What the bracketing found for a point."""
+
+    status: str  #: "root", "ambient", "infeasible", "not_reached", "iteration_limit"
+    temperature: float = math.nan
+    iterations: int = 0
+    error: float = math.nan  #: estimated error of the answer [K]
+    step: float = STEP
+    end: tuple[float, float] = (math.nan, math.nan)  #: the hot flight's last distance and height [m]
+    seconds: float = 0.0
+
+
+def _prepare(scenario) -> _Point:
+    """The point of ``scenario`` (a study point's, or a ground-only flight): the task's specification as the NLP path builds it."""
+    from ..optimize import _KEYS, _with_horizon  # the optimisation's own horizon rule and key names
+
+    settings = scenario.optimize or OptimizeSettings()
+    try:
+        flown = _with_horizon(scenario, settings)
+        spec = release_temperature_task(
+            flown, flown.clearance, max_envelope_temperature=settings.max_envelope_temperature, intervals=settings.intervals,
+            reaction_delay=settings.reaction_delay, min_burn=settings.min_burn,
+        )
+    except ParameterError as exc:
+        raise ScenarioError(exc.message, scenario.source, _KEYS.get(exc.field, exc.field)) from None
+    return _point(spec, -1)
+
+
+def _point(spec, index: int) -> _Point:
+    flight = spec.flights[0]
+    model = build_model(model_options(flight.scenario))
+    p = model.parameters(flight.scenario)
+    return _Point(index, spec, model, p, model.scenario_initial_state(flight.scenario), flight.scenario.site.temperature,
+                  flight_span(flight.scenario, flight.clearance))
+
+
+def _ground_only_point(point: _Point) -> _Point:
+    """The same task over the longest flight with no obstacle (what a not-reached point answers)."""
+    clearance = point.flight.clearance
+    flight = replace(point.flight, scenario=ground_only(point.flight.scenario, point.span), clearance=ClearanceRequirement(margin=clearance.margin))
+    return replace(_point(replace(point.spec, flights=(flight,)), point.index))
+
+
+def _grid(points: list[_Point], jit: bool, step: float = STEP) -> Grid:
+    first = points[0]
+    steps = max(1, math.ceil(first.span.duration / step - 1e-9))
+    p = np.array([point.p for point in points])
+    zeros = tuple(int(j) for j in np.nonzero(np.all(p == 0.0, axis=0))[0]) if jit else ()
+    end = first.span.end_distance if first.span.end_distance is not None else math.nan
+    return Grid(first.model.options, first.span.duration / steps, steps, first.span.auto, end, first.span.tail, jit,
+                max(1, available_cpus()), zeros)
+
+
+class _Batch:
+    """Points of one structure, flown together at chosen release temperatures."""
+
+    def __init__(self, points: list[_Point], grid: Grid):
+        self.points, self.grid = points, grid
+        model = points[0].model
+        self.ix, self.iz, self.ivz, self.itg = (model.state_index(n) for n in ("x", "z", "vz", "Tg"))
+        self.n_controls = model.n_controls
+        self.p = np.array([point.p for point in points])
+        self.x0 = np.array([point.x0 for point in points])
+        counts = len(points[0].flight.clearance.obstacles)
+        self.profiles = []
+        for j in range(counts):
+            obstacles = [point.flight.clearance.obstacles[j] for point in points]
+            distances = np.array([o.profile()[0] for o in obstacles], dtype=float)
+            heights = np.array([o.edge_heights(point.flight.clearance.margin) for o, point in zip(obstacles, points)], dtype=float)
+            self.profiles.append((distances, heights))
+
+    def margins(self, rows: np.ndarray, temperatures: np.ndarray, grid: Grid | None = None):
+        """g at ``temperatures`` for the points ``rows`` (one batch of flights), and the flights."""
+        x0 = self.x0[rows].copy()
+        x0[:, self.itg] = temperatures
+        flights = fly(grid or self.grid, x0, self.p[rows], self.ix, self.n_controls)
+        profiles = [(d[rows], h[rows]) for d, h in self.profiles]
+        return clearance_margins(flights, self.ix, self.iz, self.ivz, profiles), flights
+
+
+def _solve_batch(batch: _Batch) -> list[_Root]:
+    """Bracket every point of ``batch`` (see the module notes); one _Root per point."""
+    count = len(batch.points)
+    low = np.array([point.low for point in batch.points])
+    high = np.array([point.limit for point in batch.points])
+    both = np.concatenate([np.arange(count), np.arange(count)])
+    g, flights = batch.margins(both, np.concatenate([low, high]))
+    g_low, g_high = g[:count], g[count:]
+    passed = flights.passed[count:]
+    ends = np.column_stack([flights.last(batch.ix)[count:], flights.last(batch.iz)[count:]])
+    roots = [_Root("root") for _ in range(count)]
+    for i in range(count):
+        if not passed[i]:
+            roots[i] = _Root("not_reached", high[i], 1, end=(float(ends[i, 0]), float(ends[i, 1])))
+        elif not g_high[i] >= 0.0:
+            roots[i] = _Root("infeasible", high[i], 1)
+        elif g_low[i] >= 0.0:
+            roots[i] = _Root("ambient", low[i], 1, 0.0)
+    rows = np.array([i for i in range(count) if roots[i].status == "root"], dtype=int)
+    if rows.size:
+        _bracket(batch, rows, low[rows], high[rows], g_low[rows], g_high[rows], roots)
+    return roots
+
+
+def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root], halvings: int = 0) -> None:
+    grid = batch.grid
+    for _ in range(halvings):
+        grid = grid.halved()
+    brackets = Brackets(low, high, g_low, g_high, TOLERANCE)
+    for _ in range(_MAX_ITERATIONS):
+        if not brackets.open.any():
+            break
+        open_ = np.nonzero(brackets.open)[0]
+        trial = brackets.trials()
+        value = np.full(rows.size, np.nan)
+        value[open_] = batch.margins(rows[open_], trial[open_], grid)[0]
+        brackets.update(trial, value)
+    checked, _ = batch.margins(rows, brackets.holds, grid.halved())
+    with np.errstate(invalid="ignore", divide="ignore"):
+        error = np.abs(checked - brackets.f_holds) / brackets.slope()
+    again = []
+    for k, i in enumerate(rows):
+        status = "iteration_limit" if brackets.open[k] else "root"
+        roots[i] = _Root(status, float(brackets.holds[k]), int(brackets.iterations[k]) + 1, float(error[k]), grid.step)
+        if status == "root" and not error[k] <= TOLERANCE and halvings < _HALVINGS:
+            again.append(k)
+    if again:
+        again = np.array(again)
+        _bracket(batch, rows[again], low[again], high[again], g_low[again], g_high[again], roots, halvings + 1)
+
+
+def _use_jit(points: int) -> bool:
+    setting = jit_setting()
+    if setting is not None:
+        return setting
+    return points * _TRIALS_PER_POINT >= _JIT_LAUNCHES and compiler_available()
+
+
+def solve_scenarios(points: list[_Point], jit: bool | None = None) -> list[_Root]:
+    """The roots of prepared points, solved in batches of one structure (input order kept)."""
+    jit = _use_jit(len(points)) if jit is None else jit
+    roots: list[_Root | None] = [None] * len(points)
+    groups: dict[tuple, list[int]] = {}
+    for k, point in enumerate(points):
+        groups.setdefault(point.key(), []).append(k)
+    for members in groups.values():
+        for start in range(0, len(members), _BATCH):
+            chunk = members[start : start + _BATCH]
+            started = time.perf_counter()
+            batch = _Batch([points[k] for k in chunk], _grid([points[k] for k in chunk], jit))
+            found = _solve_batch(batch)
+            share = (time.perf_counter() - started) / len(chunk)
+            for k, root in zip(chunk, found):
+                root.seconds = share
+                roots[k] = root
+    return roots  # type: ignore[return-value]
+
+
+def _released(point: _Point, temperature: float):
+    scenario = point.flight.scenario
+    return replace(scenario, launch=replace(scenario.launch, envelope_temperature=min(temperature, point.limit)))
+
+
+def _flown(verification) -> CollocationTrajectory | None:
+    """The re-simulated flight at the answer in the result's trajectory slot (the shooting has no collocation)."""
+    trajectory = verification.trajectory
+    if trajectory is None:
+        return None
+    return CollocationTrajectory(trajectory.t, trajectory.states, np.zeros((trajectory.t.size, 1)), np.ones(trajectory.t.size, bool),
+                                 trajectory.state_names, ("burner_fraction",))
+
+
+def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None) -> OptimizationResult:
+    """The OptimizationResult of a solved point, verified by re-simulation (statuses and messages as the NLP path's)."""
+    spec, flight, limit = point.spec, point.flight, point.limit
+    common = dict(task=spec.task, max_envelope_temperature=limit, clearance=flight.clearance, iterations=root.iterations,
+                  solve_time=root.seconds, minimised=spec.objective.state,
+                  extras={"solver": "shooting", "step_s": root.step, "temperature_error_K": root.error})
+    if root.status == "not_reached":
+        why = not_reached_message(point.span, flight.clearance, root.end[0], root.end[1], spec.flight_words())
+        return not_reached_result(why, ground, flight.clearance)
+    if root.status == "iteration_limit":
+        return OptimizationResult(success=False, status=OptimizationStatus.ITERATION_LIMIT, solver_status="iteration_limit",
+                                  message=f"the bracket on the release temperature did not close within {_MAX_ITERATIONS} iterations",
+                                  objective=math.nan, launch_temperature=root.temperature, collocation=None, **common)
+    if root.status == "infeasible":
+        diagnosis = verify_launch(spec.diagnosis.scenario(flight.scenario), flight.clearance, limit)
+        if not diagnosis.clears:
+            message = diagnose(diagnosis, spec.effort_words(), flight_end_words(flight.scenario),
+                               spec.words.nothing.format(limit=celsius(limit)))
+            return OptimizationResult(success=False, status=OptimizationStatus.INFEASIBLE, solver_status="fails_at_limit",
+                                      message=message, objective=math.nan, launch_temperature=limit, collocation=None,
+                                      diagnosis=diagnosis, **common)
+    temperature = root.temperature
+    verification = verify_launch(_released(point, temperature), flight.clearance, limit)
+    if verification.clears:
+        status, message = OptimizationStatus.SUCCESS, f"{spec.words.of(spec.words.answer, temperature)}; {verification.message}"
+    else:
+        status = OptimizationStatus.VERIFICATION_FAILED
+        message = f"the shooting converged to {spec.words.of(spec.words.value, temperature)} but the {verification.message}"
+    solver_status = {"root": "bracket_converged", "ambient": "holds_at_ambient"}.get(root.status, "holds_at_limit")
+    return OptimizationResult(success=status.is_success, status=status, solver_status=solver_status, message=message,
+                              objective=temperature, launch_temperature=temperature, collocation=_flown(verification),
+                              verification=verification, **common)
+
+
+def solve(scenarios: list, jit: bool | None = None) -> list[OptimizationResult]:
+    """``min_launch_temperature`` of each scenario (its ``optimize:`` block; no burners) by shooting, verified.
+
+    The Python entry point of the study path (tests, benchmarks): each
+    scenario as ``launchopt.optimize(scenario)`` would plan it.
+
+    Raises
+    ------
+    ScenarioError
+        A scenario's optimize settings do not fit its flight.
+    """
+    return _solved([_prepare(scenario) for scenario in scenarios], jit)
+
+
+def _solved(points: list[_Point], jit: bool | None) -> list[OptimizationResult]:
+    roots, grounds = _roots(points, jit)
+    return [_result(point, root, grounds.get(k)) for k, (point, root) in enumerate(zip(points, roots))]
+
+
+def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[int, OptimizationResult]]:
+    """The points' roots, and the verified ground-only answers of those not reached (by position)."""
+    roots = solve_scenarios(points, jit)
+    unreached = [k for k, root in enumerate(roots) if root.status == "not_reached"]
+    grounds = {}
+    if unreached:
+        ground_points = [_ground_only_point(points[k]) for k in unreached]
+        for k, ground_point, ground_root in zip(unreached, ground_points, solve_scenarios(ground_points, jit)):
+            grounds[k] = _result(ground_point, ground_root)
+    return roots, grounds
+
+
+def _failure(status: str, message: str) -> dict[str, Any]:
+    return {"success": False, "status": status, "message": message, "summary": {}}
+
+
+def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[list[PointResult]]:
+    """Compute the study's points ``indices`` by shooting; yield their results in chunks of ``sizes``.
+
+    Every failure is a row, as :func:`launchopt.studies.execute.evaluate_point`
+    makes it: an invalid point ``invalid_scenario``, a solver failure its
+    status, an unexpected exception ``internal_error`` (flagged).
+    """
+    events = (study.event,) if study.event else tuple(study.task.events)
+    base = study.point_base()
+    prepared: dict[int, _Point] = {}
+    failed: dict[int, tuple[dict, bool]] = {}
+    seconds: dict[int, float] = {}
+    for index in indices:
+        started = time.perf_counter()
+        try:
+            scenario = scenario_from_dict(apply_inputs(base, study.points[index]), source=study.source, default_name=f"point {index}")
+        except ScenarioError as exc:
+            failed[index] = (_failure("invalid_scenario", str(exc)), False)
+        else:
+            try:
+                prepared[index] = replace(_prepare(scenario), index=index)
+            except Exception as exc:  # noqa: BLE001 - as evaluate_point: a failed row, a bug flagged
+                failed[index] = _exception_row(exc)
+        seconds[index] = time.perf_counter() - started
+    order = sorted(prepared)
+    try:
+        roots, grounds = _roots([prepared[i] for i in order], None)
+    except Exception as exc:  # noqa: BLE001 - the batch failed: every point of it is a failed row, as evaluate_point makes it
+        roots, grounds = [], {}
+        for i in order:
+            failed[i] = _exception_row(exc)
+    solved = {i: (k, root) for k, (i, root) in enumerate(zip(order, roots))}
+    position = 0
+    for size in sizes:
+        chunk = []
+        for index in indices[position : position + size]:
+            started = time.perf_counter()
+            if index in solved:
+                k, root = solved[index]
+                try:
+                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k))), False
+                except Exception as exc:  # noqa: BLE001 - one point's failure must not lose the study
+                    outcome, internal = _exception_row(exc)
+                spent = seconds[index] + root.seconds + time.perf_counter() - started
+            else:
+                (outcome, internal), spent = failed[index], seconds[index]
+            flat = flatten(outcome.get("summary") or {})
+            answers = {name: (EVENTS[name].test(flat) if outcome.get("success") else None) for name in events}
+            chunk.append(PointResult(index, make_row(index, study.points[index], outcome, answers), spent, internal))
+        position += size
+        yield chunk
+
+
+def _outcome(result: OptimizationResult) -> dict[str, Any]:
+    """A task's result dict (:mod:`launchopt.studies.tasks`) of a shooting answer."""
+    summary = {**result.summary(), "solver": "shooting"}
+    return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}
+
+
+def _exception_row(exc: Exception) -> tuple[dict[str, Any], bool]:
+    """The failed row of an exception and whether it is a bug, as evaluate_point classifies them."""
+    if isinstance(exc, SolverError):
+        return _failure(exc.status or "solver_error", str(exc)), False
+    if isinstance(exc, (LaunchoptError, ValueError, ArithmeticError)):
+        return _failure("error", f"{type(exc).__name__}: {exc}"), False
+    return _failure("internal_error", f"{type(exc).__name__}: {exc}"), True
