@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import launchopt
-from launchopt import cli_fit
+from launchopt.cli import fit as cli_fit
 from launchopt.fit import ErrorModel, FitSettings, fit_log
 from launchopt.fit.synthetic import EXAMPLE_TRUTH
 

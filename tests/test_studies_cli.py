@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from launchopt import cli_study
+from launchopt.cli import study as cli_study
 from launchopt.scenario import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -96,7 +96,7 @@ def dask_client():
 def test_cli_runs_on_a_dask_scheduler(base, tmp_path, dask_client):
     import yaml
 
-    from launchopt import cli_study
+    from launchopt.cli import study as cli_study
 
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump({**base, "study": {"grid": {"wind.speed": ["6 kn", "16 kn"]}}}))
@@ -108,7 +108,7 @@ def test_cli_runs_on_a_dask_scheduler(base, tmp_path, dask_client):
 def _parse(argv):
     import argparse
 
-    from launchopt import cli_study
+    from launchopt.cli import study as cli_study
 
     parser = argparse.ArgumentParser(prog="launchopt")
     cli_study.add_parser(parser.add_subparsers(dest="command"))

@@ -12,7 +12,7 @@ Public API::
     fit.write_fit_report(result, "out/fit")          # fit.json, fit_samples.csv, PNGs
 
 Command line: ``launchopt fit LOG --scenario FILE --out DIR [--free NAME[=LO:HI],...]``
-(:mod:`launchopt.cli_fit`).
+(:mod:`launchopt.cli.fit`).
 
 Layers (imports flow down):
 

@@ -71,9 +71,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the ``study`` subcommand for parsed ``args``; returns the exit code."""
-    from .errors import LaunchoptError, ScenarioError
-    from .output import OutputExistsError
-    from .studies import ExecutionError, ResultsMismatchError, load_study, run_study
+    from ..errors import LaunchoptError, ScenarioError
+    from ..output import OutputExistsError
+    from ..studies import ExecutionError, ResultsMismatchError, load_study, run_study
 
     problem = _count_problem(args)
     if problem is not None:
@@ -126,7 +126,7 @@ def _count_problem(args: argparse.Namespace) -> str | None:
 
 def _cap_workers(args: argparse.Namespace) -> None:
     """At most as many --workers as CPUs are available (with a notice)."""
-    from .studies.execute import available_cpus
+    from ..studies.execute import available_cpus
 
     cpus = available_cpus()
     if args.workers is not None and args.workers > cpus:
@@ -138,14 +138,14 @@ def _executor(scheduler: str | None):
     """A Dask executor on ``scheduler``, or None (local processes)."""
     if not scheduler:
         return None
-    from .studies import DaskExecutor
+    from ..studies import DaskExecutor
 
     return DaskExecutor(scheduler)
 
 
 def _interrupted(args: argparse.Namespace, terminated: bool) -> int:
     """Say where the finished points are after Ctrl-C or SIGTERM; exit code 130 or 143."""
-    from .output import staging_path
+    from ..output import staging_path
 
     staging = staging_path(args.out)
     where = f"{staging}/results.csv ({args.out} is unchanged until the run completes)" if (args.force or args.resume) and staging.is_dir() else f"{args.out}/results.csv"

@@ -15,7 +15,7 @@ import re
 import sys
 from pathlib import Path
 
-from .errors import LaunchoptError, ScenarioError, SolverError
+from ..errors import LaunchoptError, ScenarioError, SolverError
 
 __all__ = ["add_parser", "run"]
 
@@ -63,7 +63,7 @@ def _number(text: str) -> float:
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``fit`` subcommand to an ``argparse`` subparsers object; returns its parser."""
-    from .fit.parameters import DEFAULT_FREE
+    from ..fit.parameters import DEFAULT_FREE
 
     parser = subparsers.add_parser(
         "fit", help="estimate C_L, C_Dx, C_Dz, heat loss, wind ... from a flight log (CSV, GPX, IGC)",
@@ -99,11 +99,11 @@ def _positive(value: float | None, option: str) -> None:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    from .fit import FitSettings, fit_log, write_fit_report
-    from .fit.measurements import Channel
-    from .fit.statistics import ErrorModel
-    from .output import MARKER_NAME, check_output_directory, output_directory
-    from .scenario import load_scenario
+    from ..fit import FitSettings, fit_log, write_fit_report
+    from ..fit.measurements import Channel
+    from ..fit.statistics import ErrorModel
+    from ..output import MARKER_NAME, check_output_directory, output_directory
+    from ..scenario import load_scenario
 
     for value, option in ((args.sigma_distance, "--sigma-distance"), (args.sigma_altitude, "--sigma-altitude"),
                           (args.sigma_temperature, "--sigma-temperature"), (args.correlation_time, "--correlation-time")):
@@ -129,7 +129,7 @@ def _fit(args: argparse.Namespace) -> int:
 
 def format_fit(result) -> str:
     """A short human summary of a fit."""
-    from .fit.parameters import ESTIMABLE
+    from ..fit.parameters import ESTIMABLE
 
     level = round(100 * result.settings.confidence)
     lines = [f"{result.scenario.name}: fit to {result.measurements.source} ({result.time.size} samples over {result.time[-1]:.0f} s)",

@@ -13,11 +13,11 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from . import __version__
-from .constants import FOOT, KNOT, ZERO_CELSIUS
-from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
-from .params import Method
-from .settings import Task
+from .. import __version__
+from ..constants import FOOT, KNOT, ZERO_CELSIUS
+from ..errors import LaunchoptError, ParameterError, ScenarioError, SolverError
+from ..params import Method
+from ..settings import Task
 
 EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
 
@@ -76,7 +76,7 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
     opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     opt.add_argument("--quiet", action="store_true", help="print nothing on success")
-    from . import cli_fit, cli_study
+    from . import fit as cli_fit, study as cli_study
 
     cli_study.add_parser(commands)
     cli_fit.add_parser(commands)
@@ -87,7 +87,7 @@ def _parser() -> argparse.ArgumentParser:
         "(one launch vs solve_ivp, a 10,000-launch Monte Carlo, min_fuel vs SLSQP, a study with 2 workers vs 1). "
         "Full sizes take several minutes; see BENCHMARKS.md.",
     )
-    from . import benchmarks
+    from .. import benchmarks
 
     benchmarks.add_arguments(bench)
     commands.add_parser(
@@ -110,15 +110,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     try:
         if args.command == "study":
-            from . import cli_study
+            from . import study as cli_study
 
             return cli_study.run(args)  # handles its own errors and exit codes
         if args.command == "fit":
-            from . import cli_fit
+            from . import fit as cli_fit
 
             return cli_fit.run(args)  # handles its own errors and exit codes
         if args.command == "bench":
-            from . import benchmarks
+            from .. import benchmarks
 
             return benchmarks.run(args)
         return {"simulate": _simulate, "optimize": _optimize, "schema": _schema}[args.command](args)
@@ -146,16 +146,16 @@ def _schema(args: argparse.Namespace) -> int:
     """``launchopt schema``: the JSON Schema of scenario files on stdout."""
     import json
 
-    from .json_schema import json_schema
+    from ..json_schema import json_schema
 
     print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
     return EXIT_OK
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .output import check_output_directory, output_directory, write_summary, write_trajectory_csv
-    from .scenario import load_scenario
-    from .simulate import simulate
+    from ..output import check_output_directory, output_directory, write_summary, write_trajectory_csv
+    from ..scenario import load_scenario
+    from ..simulate import simulate
 
     check_output_directory(args.out, args.force, (args.file,))  # refused before any work
     scenario = load_scenario(args.file)
@@ -168,22 +168,22 @@ def _simulate(args: argparse.Namespace) -> int:
         write_summary(summary, staging / "summary.json")
         write_trajectory_csv(trajectory, staging / "trajectory.csv")
         if not args.no_plots:
-            from .plots import write_figures
+            from ..plots import write_figures
 
             write_figures(trajectory, staging)
         written = sorted(p.name for p in staging.iterdir())
     if not args.quiet:
         print(format_summary(summary))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
-    from .status import exit_code
+    from ..status import exit_code
 
     return exit_code(summary["status"])
 
 
 def _optimize(args: argparse.Namespace) -> int:
-    from .optimize import optimize
-    from .output import check_output_directory, output_directory, write_summary, write_trajectory_csv
-    from .scenario import load_scenario
+    from ..optimize import optimize
+    from ..output import check_output_directory, output_directory, write_summary, write_trajectory_csv
+    from ..scenario import load_scenario
 
     check_output_directory(args.out, args.force, (args.file,))  # refused before any work
     scenario = load_scenario(args.file)
@@ -195,7 +195,7 @@ def _optimize(args: argparse.Namespace) -> int:
         if trajectory is not None:
             write_trajectory_csv(trajectory, staging / "trajectory.csv")
             if not args.no_plots:
-                from .plots import write_plan_figures
+                from ..plots import write_plan_figures
 
                 plan = getattr(result, "pilot_plan", None)
                 plan_flight = None if plan is None or plan.verification is None else plan.verification.trajectory
@@ -204,14 +204,14 @@ def _optimize(args: argparse.Namespace) -> int:
                     plan=plan_flight, burns=() if plan is None else plan.burns,
                 )
         if not args.no_plots:  # the pilot's one page, for every outcome (infeasible and not reached say so)
-            from .card import write_launch_card
+            from ..card import write_launch_card
 
             write_launch_card(result, scenario, staging)
         written = sorted(p.name for p in staging.iterdir())
     if not args.quiet:
         print(format_optimization(summary))
         print(f"  wrote {Path(args.out)}/: {', '.join(written)}")
-    from .status import exit_code
+    from ..status import exit_code
 
     return exit_code(summary["status"])
 
@@ -227,7 +227,7 @@ def format_optimization(s: dict) -> str:
     obstacle, the pilot plan in one line when there is one, and the re-simulation
     only when it violates a constraint.
     """
-    from .labels import human_text
+    from ..labels import human_text
 
     verdict = "FEASIBLE, verified" if s.get("success") else f"NOT SUCCESSFUL ({s.get('status')})"
     iterations = s.get("iterations")
