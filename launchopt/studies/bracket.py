@@ -58,8 +58,8 @@ class Brackets:
 
     @property
     def open(self) -> np.ndarray:
-        """Brackets still wider than the tolerance."""
-        return self.width > self.tolerance
+        """Brackets still wider than the tolerance (and its rounding: ITP's projections make widths of 2^k tolerance)."""
+        return self.width > self.tolerance * (1.0 + 1e-9)
 
     def trials(self) -> np.ndarray:
         """One point inside every open bracket (a closed one: its ``holds`` end)."""

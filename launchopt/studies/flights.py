@@ -28,7 +28,7 @@ is what the bracketing of :mod:`launchopt.studies.bracket` needs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,6 +66,10 @@ class Grid:
         Threads of the mapped grid.
     zeros : tuple of int
         Parameters 0 at every launch (folded into the compiled step).
+    packs : int
+        Packs of :data:`~launchopt.integrate.PACK` launches in one mapped call: every call of the
+        group uses this one map (more launches take several calls, fewer are padded), since
+        building a map for each new count took ~30 ms.
     """
 
     options: object
@@ -77,10 +81,11 @@ class Grid:
     jit: bool = False
     threads: int = 1
     zeros: tuple[int, ...] = ()
+    packs: int = 1
 
     def halved(self) -> "Grid":
         """The same flights at half the step (the error check)."""
-        return Grid(self.options, 0.5 * self.step, 2 * self.steps, self.auto, self.end_distance, self.tail, self.jit, self.threads, self.zeros)
+        return replace(self, step=0.5 * self.step, steps=2 * self.steps)
 
 
 @dataclass(frozen=True)
@@ -109,12 +114,13 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     current, active = x0.copy(), np.ones(count, bool)
     end, passed = np.full(count, grid.steps), np.zeros(count, bool)
     done = 0
+    mapped = mapped_grid(grid.options, Method.RK4, chunk, grid.packs, grid.jit, min(grid.threads, grid.packs), grid.zeros, PACK)
+    size = grid.packs * PACK
     while active.any() and done < grid.steps:
         rows = np.nonzero(active)[0]
-        packs = -(-rows.size // PACK)
-        mapped = mapped_grid(grid.options, Method.RK4, chunk, packs, grid.jit, min(grid.threads, packs), grid.zeros, PACK)
-        states = integrate_packs(mapped, packs, current[rows], controls, p[rows], grid.step, PACK)
         piece = np.full((count, n_states, chunk), np.nan)
+        states = np.concatenate([integrate_packs(mapped, grid.packs, current[part], controls, p[part], grid.step, PACK)
+                                 for part in np.array_split(rows, -(-rows.size // size))])
         piece[rows] = states[:, :, 1:]
         pieces.append(piece)
         current[rows] = states[:, :, -1]

@@ -52,6 +52,7 @@ from ..scenario import scenario_from_dict
 from ..settings import OptimizeSettings
 from .bracket import Brackets
 from .execute import PointResult, available_cpus
+from ..integrate import PACK
 from .flights import Grid, clearance_margins, fly
 from .keys import apply_inputs
 from .results import flatten, make_row
@@ -139,7 +140,7 @@ def _ground_only_point(point: _Point) -> _Point:
     """The same task over the longest flight with no obstacle (what a not-reached point answers)."""
     clearance = point.flight.clearance
     flight = replace(point.flight, scenario=ground_only(point.flight.scenario, point.span), clearance=ClearanceRequirement(margin=clearance.margin))
-    return replace(_point(replace(point.spec, flights=(flight,)), point.index))
+    return _point(replace(point.spec, flights=(flight,)), point.index)
 
 
 def _grid(points: list[_Point], jit: bool, step: float = STEP) -> Grid:
@@ -149,7 +150,7 @@ def _grid(points: list[_Point], jit: bool, step: float = STEP) -> Grid:
     zeros = tuple(int(j) for j in np.nonzero(np.all(p == 0.0, axis=0))[0]) if jit else ()
     end = first.span.end_distance if first.span.end_distance is not None else math.nan
     return Grid(first.model.options, first.span.duration / steps, steps, first.span.auto, end, first.span.tail, jit,
-                max(1, available_cpus()), zeros)
+                max(1, available_cpus()), zeros, packs=-(-len(points) // PACK))
 
 
 class _Batch:
@@ -333,6 +334,7 @@ def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[in
         ground_points = [_ground_only_point(points[k]) for k in unreached]
         for k, ground_point, ground_root in zip(unreached, ground_points, solve_scenarios(ground_points, jit)):
             grounds[k] = _result(ground_point, ground_root)
+            roots[k].seconds += ground_root.seconds
     return roots, grounds
 
 
