@@ -28,6 +28,7 @@ _KEYS = {
     "intervals": "optimize.intervals",
     "burners_allowed": "optimize.burners_allowed",
     "fixed_times": "optimize.reaction_delay",
+    "samples": "optimize.robust.samples",
 }
 
 

@@ -209,7 +209,7 @@ def _optimize(data: Mapping, source: str | None) -> OptimizeSettings | None:
         raise ScenarioError("the uncertain values are read by optimize.robust (method: worst_case | chance); add it to the optimize: "
                             "block (without it a task plans for the scenario's own values only)", source, "uncertainty")
     if "uncertainty" in data:
-        values["uncertainty"] = parse_uncertainty(data["uncertainty"], SCHEMA, source)
+        values["uncertainty"] = parse_uncertainty(data["uncertainty"], SCHEMA, source, lists={"wind.gusts": GUST_SCHEMA})
     return _build(OptimizeSettings, values, "optimize", data, source)
 
 
@@ -221,6 +221,10 @@ def _check_uncertain_values(scenario: Scenario, uncertainty: Uncertainty, source
         if not value.distribution.bounded:
             low, high = value.distribution.quantile(1e-6), value.distribution.quantile(1.0 - 1e-6)
         for end in (low, high):
+            try:
+                value.nominal(scenario)
+            except IndexError:
+                raise ScenarioError(f"{value.path} names a list entry the scenario does not have", source, f"uncertainty.{value.path}") from None
             try:
                 check_physical_bounds(scenario_at(scenario, {value.path: value.shift(scenario) + end}))
             except ParameterError as exc:

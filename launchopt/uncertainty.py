@@ -8,7 +8,8 @@
       balloon.drag_coefficient_lateral: {triangular: [0.56, 0.70, 0.84]}
       wind.speed: {normal: [0 kn, 1.5 kn], offset: true} # about the scenario's own wind.speed
 
-Each entry is a dotted scenario key (a quantity, as a study varies) and one
+Each entry is a dotted scenario key (a quantity, as a study varies, or one of a
+list's entries: ``wind.gusts[0].amplitude``) and one
 distribution in the syntax of ``study.monte_carlo.distributions`` —
 ``uniform: [low, high]``, ``triangular: [low, mode, high]``,
 ``normal: [mean, standard deviation]`` (a spread: ``"2 degC"`` is 2 K) — or
@@ -27,6 +28,7 @@ import dataclasses
 import difflib
 import itertools
 import math
+import re
 from dataclasses import dataclass
 from enum import Enum
 from statistics import NormalDist
@@ -185,8 +187,9 @@ class UncertainValue:
 
     def nominal(self, scenario) -> float:
         """The scenario's own value of the key. [SI]"""
-        section, name = self.path.split(".")
-        return float(getattr(getattr(scenario, section), name))
+        section, name, index, entry = _parts(self.path)
+        value = getattr(getattr(scenario, section), name)
+        return float(value if index is None else getattr(value[index], entry))
 
     def shift(self, scenario) -> float:
         """What is added to a draw of :attr:`distribution` for ``scenario``: its own value with ``offset``, else 0. [SI]"""
@@ -293,6 +296,18 @@ def _display(value: UncertainValue) -> tuple[float, float]:
         return 1.0, 0.0
 
 
+_PATH = re.compile(r"^([A-Za-z_]\w*)\.([A-Za-z_]\w*)(?:\[(\d+)\]\.([A-Za-z_]\w*))?$")
+
+
+def _parts(path: str) -> tuple[str, str, int | None, str | None]:
+    """``"wind.speed"`` -> (wind, speed, None, None); ``"wind.gusts[0].amplitude"`` -> (wind, gusts, 0, amplitude)."""
+    match = _PATH.match(path)
+    if match is None:
+        raise ValueError(f"expected a dotted key such as 'wind.speed' or 'wind.gusts[0].amplitude', got {path!r}")
+    section, name, index, entry = match.groups()
+    return section, name, None if index is None else int(index), entry
+
+
 def scenario_at(scenario, values: Mapping[str, float]):
     """``scenario`` with the dotted keys set to SI ``values`` (each section rebuilt, so validated by its dataclass).
 
@@ -300,11 +315,19 @@ def scenario_at(scenario, values: Mapping[str, float]):
     ------
     ParameterError
         A value out of its key's range.
+    IndexError
+        A list entry the scenario does not have (``wind.gusts[2]`` of one gust).
     """
-    sections: dict[str, dict[str, float]] = {}
+    sections: dict[str, dict[str, Any]] = {}
     for path, value in values.items():
-        section, name = path.split(".")
-        sections.setdefault(section, {})[name] = float(value)
+        section, name, index, entry = _parts(path)
+        fields = sections.setdefault(section, {})
+        if index is None:
+            fields[name] = float(value)
+            continue
+        items = list(fields.get(name, getattr(getattr(scenario, section), name)))
+        items[index] = dataclasses.replace(items[index], **{entry: float(value)})
+        fields[name] = tuple(items)
     changed = {section: dataclasses.replace(getattr(scenario, section), **fields) for section, fields in sections.items()}
     return dataclasses.replace(scenario, **changed)
 
@@ -372,12 +395,17 @@ def parse_distribution(raw: Any, unit: str, source: str | None, where: str, kind
     return distribution, next((_unit_text(v) for v in values if _unit_text(v)), None), others
 
 
-def _numeric_key(path: Any, schema: Mapping, source: str | None, where: str) -> str:
-    """The SI unit of a dotted quantity key of ``schema``; ScenarioError (with a "did you mean") otherwise."""
+def _numeric_key(path: Any, schema: Mapping, lists: Mapping[str, Mapping], source: str | None, where: str) -> str:
+    """The SI unit of a dotted quantity key of ``schema`` (or of an entry of one of ``lists``); ScenarioError otherwise."""
     known = [f"{s}.{k}" for s, keys in schema.items() if isinstance(keys, Mapping) for k in keys]
-    section, _, name = str(path).partition(".")
-    keys = schema.get(section)
-    key = keys.get(name) if isinstance(keys, Mapping) else None
+    known += [f"{name}[0].{k}" for name, keys in lists.items() for k in keys]
+    try:
+        section, name, index, entry = _parts(str(path))
+    except ValueError:
+        section = name = entry = ""
+        index = None
+    keys = schema.get(section) if index is None else lists.get(f"{section}.{name}")
+    key = keys.get(name if index is None else entry) if isinstance(keys, Mapping) else None
     if key is None or isinstance(key, Mapping):
         close = difflib.get_close_matches(str(path), known, n=1, cutoff=0.6)
         hint = f"did you mean {close[0]!r}? " if close else ""
@@ -388,8 +416,11 @@ def _numeric_key(path: Any, schema: Mapping, source: str | None, where: str) -> 
     return key.unit or ""
 
 
-def parse_uncertainty(raw: Any, schema: Mapping, source: str | None = None, where: str = "uncertainty") -> Uncertainty:
+def parse_uncertainty(raw: Any, schema: Mapping, source: str | None = None, where: str = "uncertainty",
+                      lists: Mapping[str, Mapping] | None = None) -> Uncertainty:
     """The ``uncertainty:`` block (see the module notes), its keys checked against ``schema``.
+
+    ``lists`` maps a list key (``"wind.gusts"``) to the keys of its entries, which ``wind.gusts[0].amplitude`` names.
 
     Raises
     ------
@@ -402,7 +433,7 @@ def parse_uncertainty(raw: Any, schema: Mapping, source: str | None = None, wher
     values = []
     for path, entry in raw.items():
         at = f"{where}.{path}"
-        unit = _numeric_key(path, schema, source, at)
+        unit = _numeric_key(path, schema, lists or {}, source, at)
         distribution, unit_text, extra = parse_distribution(entry, unit, source, at, extra=("offset",))
         offset = extra.get("offset", False)
         if not isinstance(offset, bool):

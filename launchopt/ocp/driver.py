@@ -280,8 +280,9 @@ def _verify(spec: Specification, options: SolveOptions, view: FlightNlp, planned
     if spec.controls is None:
         return verify_launch(optimum, clearance, limit, tolerance=options.tolerance), None, None
     schedule = burner_schedule(view, planned.plan, variables, scenario.simulation.duration)
+    until = (planned.span.end_distance, planned.span.tail) if planned.span.auto else None
     verification = verify_schedule(optimum, schedule, clearance, limit, tolerance=options.tolerance,
-                                   min_final_height=finals.final_minimum("z"), min_final_climb_rate=finals.final_minimum("vz"))
+                                   min_final_height=finals.final_minimum("z"), min_final_climb_rate=finals.final_minimum("vz"), until=until)
     return verification, schedule, _pilot_plan(spec, options, optimum, schedule, verification, clearance)
 
 

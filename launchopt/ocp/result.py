@@ -152,6 +152,9 @@ class OptimizationResult:
     minimised : str
         The state the task minimised (``"Tg"`` at release: the summary's
         ``min_launch_temperature_K``; ``"fuel_mass"``).
+    robust : RobustReport or None
+        A robust task's method, scenarios and verification Monte Carlo
+        (:class:`launchopt.ocp.robust.RobustReport`); None for one scenario.
     """
 
     task: Task
@@ -175,6 +178,7 @@ class OptimizationResult:
     pilot_plan: PilotPlan | None = None
     reaction_delay: float = 0.0
     minimised: str = "Tg"
+    robust: Any = None
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -244,6 +248,7 @@ class OptimizationResult:
                 "max_violation_m": _finite_or_none(self.diagnosis.max_violation),
             },
             "obstacles": self._obstacle_rows(),
+            "robust": None if self.robust is None else self.robust.summary(),
         }
 
     def _obstacle_rows(self) -> list[dict[str, Any]]:

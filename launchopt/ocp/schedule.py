@@ -21,7 +21,7 @@ another flight reaches, it reaches first) and their diagnosis when they fail
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check
 __all__ = ["BurnerSchedule", "simulate_schedule", "verify_schedule", "hottest_schedule"]
 
 _HOLD_MARGIN = 0.01  # [K] the hottest flight holds T_g this far below the limit (RK4 step error is ~1e-5 K)
+#: An auto flight's re-simulation flies on for this share of its length (at least _PASSING_EXTRA_MIN) to pass its last edge.
+PASSING_EXTRA = 0.05
+_PASSING_EXTRA_MIN = 1.0  # [s]
 
 
 def _readonly(values) -> np.ndarray:
@@ -201,18 +204,33 @@ def verify_schedule(
     step: float = 0.01,
     rtol: float = 1e-10,
     atol: float = 1e-10,
+    until: tuple[float, float] | None = None,
 ) -> Verification:
     """Re-simulate ``schedule`` (:func:`simulate_schedule`) and check every constraint on its samples.
 
     The same checks as :func:`launchopt.ocp.verify.verify_launch`; never
     raises for a failed integration (that is a failed verification).
+    ``until`` = (distance, tail): an auto flight, flown on with the last
+    fraction held for up to :data:`PASSING_EXTRA` of its length more and
+    checked until it passes ``distance`` plus ``tail`` (the NLP's flight ends
+    at the crossing: a re-simulation a centimetre slower still gets there).
     """
+    if until is not None:
+        extra = max(_PASSING_EXTRA_MIN, PASSING_EXTRA * float(schedule.edges[-1]))
+        schedule = BurnerSchedule(np.append(schedule.edges, schedule.edges[-1] + extra), np.append(schedule.fractions, schedule.fractions[-1]))
     try:
         trajectory = simulate_schedule(scenario, schedule, step=step, rtol=rtol, atol=atol)
     except SolverError as exc:
         return failed_verification(str(exc), tolerance, temperature_tolerance)
+    t, states = trajectory.t, trajectory.states
+    if until is not None:
+        end = passing_end(t, states[:, trajectory.state_names.index("x")], *until)
+        if end is not None:
+            cut = slice(0, end + 1)
+            trajectory = replace(trajectory, t=t[cut], states=states[cut], controls=trajectory.controls[cut], outputs=trajectory.outputs[cut])
+            t, states = trajectory.t, trajectory.states
     return check_flight(
-        trajectory.t, trajectory.states, trajectory.state_names, clearance, max_envelope_temperature,
+        t, states, trajectory.state_names, clearance, max_envelope_temperature,
         tolerance=tolerance, temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
         min_final_climb_rate=min_final_climb_rate, trajectory=trajectory,
     )

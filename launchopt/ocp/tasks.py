@@ -20,17 +20,20 @@ from typing import Any, Callable, Mapping
 from ..errors import ParameterError
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario
-from ..settings import OptimizeSettings, Task
+from ..settings import OptimizeSettings, RobustMethod, Task
+from .chance import solve_chance
 from .collocation import CollocationMethod
 from .driver import not_reached_result, solve
-from .fuel import DEFAULT_FUEL_WEIGHT, burner_inputs, min_fuel
+from .fuel import DEFAULT_FUEL_WEIGHT, burner_inputs, fuel_task, min_fuel
 from .horizon import planned_flight
 from .launch import RELEASE_TEMPERATURE
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
 from .result import OptimizationResult
+from .robust import RobustProblem
 from .solution import check_inputs
 from .spec import DEFAULT_SMOOTH_ABS, Constraints, Controls, Diagnosis, Flight, SolveOptions, Specification, Words
 from .verify import HEIGHT_TOLERANCE
+from .worst_case import solve_worst_case
 
 __all__ = ["DEFAULT_SMOOTH_ABS", "TASKS", "min_launch_temperature", "release_temperature_task", "not_reached_result", "run_task"]
 
@@ -182,11 +185,32 @@ def _task_arguments(settings: OptimizeSettings) -> dict[str, Any]:
 
 
 def _run_min_launch_temperature(scenario: Scenario, settings: OptimizeSettings) -> OptimizationResult:
+    if settings.robust is not None:
+        return _robust(Task.MIN_LAUNCH_TEMPERATURE, scenario, settings)
     return min_launch_temperature(scenario, scenario.clearance, burners_allowed=settings.burners_allowed, **_task_arguments(settings))
 
 
 def _run_min_fuel(scenario: Scenario, settings: OptimizeSettings) -> OptimizationResult:
+    if settings.robust is not None:
+        return _robust(Task.MIN_FUEL, scenario, settings)
     return min_fuel(scenario, scenario.clearance, **_task_arguments(settings))
+
+
+def _robust(task: Task, scenario: Scenario, settings: OptimizeSettings) -> OptimizationResult:
+    """The task over ``settings.uncertainty`` by ``settings.robust``'s method (:mod:`launchopt.ocp.robust`)."""
+    arguments = _task_arguments(settings)
+    intervals = arguments.pop("intervals")
+    if task is Task.MIN_FUEL:
+        def specify(one: Scenario, clearance: ClearanceRequirement) -> Specification:
+            return fuel_task(one, clearance, intervals=intervals, **arguments)
+    else:
+        def specify(one: Scenario, clearance: ClearanceRequirement) -> Specification:
+            return release_temperature_task(one, clearance, intervals=intervals, burners_allowed=settings.burners_allowed, **arguments)
+    specify(scenario, scenario.clearance)  # the task's own checks, on the scenario's own values
+    problem = RobustProblem(task, scenario, settings.uncertainty, settings.robust, specify,
+                            SolveOptions(intervals=intervals, min_burn=settings.min_burn))
+    method = solve_worst_case if settings.robust.method is RobustMethod.WORST_CASE else solve_chance
+    return method(problem)
 
 
 #: Each task's run from a scenario (over its planned flight) and its ``optimize:`` settings.
