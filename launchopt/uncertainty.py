@@ -332,11 +332,13 @@ def scenario_at(scenario, values: Mapping[str, float]):
     return dataclasses.replace(scenario, **changed)
 
 
+_NUMBER_AND_UNIT = re.compile(r"^\s*[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?\s*(.*?)\s*$")
+
+
 def _unit_text(value: Any) -> str | None:
-    if not isinstance(value, str):
-        return None
-    text = value.strip().lstrip("+-0123456789.eE").strip()
-    return text or None
+    """The unit part of ``"11 kn"`` (``"kn"``), or None for a plain number."""
+    match = _NUMBER_AND_UNIT.match(value) if isinstance(value, str) else None
+    return (match.group(1) or None) if match else None
 
 
 def parse_distribution(raw: Any, unit: str, source: str | None, where: str, kinds=tuple(DistributionKind),
@@ -388,10 +390,13 @@ def parse_distribution(raw: Any, unit: str, source: str | None, where: str, kind
             parameters.append(to_si(value, unit, difference=label == "standard deviation"))
         except ValueError as exc:
             raise ScenarioError(str(exc), source, f"{where}[{i}]") from None
-    try:
-        distribution = Distribution(kind, tuple(parameters))
-    except ParameterError as exc:
-        raise ScenarioError(exc.message.replace(f"{list(map(float, parameters))!r}", repr(values)), source, where) from None
+    if kind is DistributionKind.NORMAL and parameters[1] < 0.0:
+        raise ScenarioError(f"expected a standard deviation >= 0, got {values[1]!r}", source, where)
+    if kind in (DistributionKind.UNIFORM, DistributionKind.INTERVAL) and not parameters[0] < parameters[1]:
+        raise ScenarioError(f"expected low < high, got {values!r}", source, where)
+    if kind is DistributionKind.TRIANGULAR and not (parameters[0] <= parameters[1] <= parameters[2] and parameters[0] < parameters[2]):
+        raise ScenarioError(f"expected low <= mode <= high and low < high, got {values!r}", source, where)
+    distribution = Distribution(kind, tuple(parameters))
     return distribution, next((_unit_text(v) for v in values if _unit_text(v)), None), others
 
 

@@ -45,7 +45,8 @@ import numpy as np
 
 from ..errors import ScenarioError, brief
 from ..scenario import read_yaml, scenario_from_dict
-from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, spread_to_si, unit_text_of, value_to_si
+from ..uncertainty import PARAMETER_NAMES, STUDY_KINDS, parse_distribution
+from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, unit_text_of, value_to_si
 from .tasks import EVENTS, TaskSpec, parse_options, task_spec
 
 __all__ = ["StudyKind", "StudySolver", "Study", "load_study", "study_from_dict", "MAX_POINTS", "SUMMARY_FIELDS"]
@@ -53,7 +54,8 @@ __all__ = ["StudyKind", "StudySolver", "Study", "load_study", "study_from_dict",
 MAX_POINTS = 1_000_000
 _STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs", "solver")
 _MONTE_CARLO_KEYS = ("samples", "seed", "distributions", "event", "confidence")
-_DISTRIBUTIONS = {"normal": ("mean", "standard deviation"), "uniform": ("low", "high"), "triangular": ("low", "mode", "high")}
+#: The distributions a Monte Carlo samples and their parameters (the ``uncertainty:`` block's, without ``interval``).
+_DISTRIBUTIONS = {kind.value: PARAMETER_NAMES[kind] for kind in STUDY_KINDS}
 _DEFAULT_OUTPUTS = ("max_height_m",)
 #: Without ``outputs``, the figures show the task's answer.
 _TASK_OUTPUTS = {"simulate": ("max_height_m",), "min_launch_temperature": ("min_launch_temperature_K",), "min_fuel": ("fuel_kg",)}
@@ -83,11 +85,17 @@ _OPTIMIZE_NUMBERS = (
     "flight_time_s", "fuel_kg", "intervals", "iterations", "max_envelope_temperature_K", "min_launch_temperature_K", "obstacles_count",
     "reaction_delay_s", "release_temperature_K", "solve_time_s", "verification_max_violation_m",
     "verification_temperature_violation_K", "verification_tolerance_m",
+    # a robust task's (optimize.robust); robust_worst_scenario_<key> too, one per uncertain value
+    "robust_back_off_m", "robust_burn_plan_risk_estimate", "robust_burn_plan_risk_interval_count", "robust_confidence",
+    "robust_design_risk", "robust_iterations", "robust_risk", "robust_risk_estimate", "robust_risk_interval_count",
+    "robust_scan_points", "robust_scan_strikes", "robust_scenarios_count", "robust_verification_samples",
 )
 _OPTIMIZE_OTHERS = (
     "task", "success", "status", "solver", "solver_status", "message", "burn_plan", "burn_plan_verification_clears",
     "burn_plan_verification_message", "burner_schedule_edges_s", "burner_schedule_fractions", "verification_clears",
     "diagnosis_clears", "obstacles",
+    "robust_burn_plan_risk_interval", "robust_exact", "robust_method", "robust_monotone", "robust_note", "robust_risk_interval",
+    "robust_scenarios",
 )
 #: Task -> (summary fields that are numbers, the other summary fields).
 SUMMARY_FIELDS = {
@@ -251,7 +259,8 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
         study = Study(kind=StudyKind.GRID, keys=keys, points=points, shape=shape, display_units=units, **common)
     else:
         study = _monte_carlo(block["monte_carlo"], spec, source, common)
-    _check_outputs(study, source)
+    robust = scenario.optimize is not None and scenario.optimize.robust is not None and spec.name != "simulate"
+    _check_outputs(study, source, tuple(f"robust_worst_scenario_{path}" for path in scenario.optimize.uncertainty.paths) if robust else ())
     return replace(study, solver=_solver(block.get("solver", StudySolver.AUTO.value), study, scenario, source))
 
 
@@ -295,12 +304,12 @@ def _outputs(raw: Any, source: str | None) -> tuple[str, ...]:
     return tuple(raw)
 
 
-def _check_outputs(study: Study, source: str | None) -> None:
+def _check_outputs(study: Study, source: str | None, robust_outputs: tuple[str, ...] = ()) -> None:
     """Every output a number of the task's summary (or a varied key), with a "did you mean" otherwise."""
     if study.task.name not in SUMMARY_FIELDS:  # a task registered elsewhere: its fields are its own
         return
     numbers, others = SUMMARY_FIELDS[study.task.name]
-    numeric = sorted({*numbers, *(k.path for k in study.keys if k.kind is KeyKind.NUMBER)})
+    numeric = sorted({*numbers, *(k.path for k in study.keys if k.kind is KeyKind.NUMBER), *robust_outputs})
     for index, name in enumerate(study.outputs):
         if name in numeric:
             continue
@@ -352,30 +361,11 @@ def _grid(raw: Any, source: str | None):
 
 
 def _distribution(key: StudyKey, raw: Any, source: str | None, where: str) -> tuple[str, list[float], str | None]:
+    """One distribution in SI, by the parser the ``uncertainty:`` block uses (:func:`launchopt.uncertainty.parse_distribution`)."""
     if key.kind is not KeyKind.NUMBER:
         raise ScenarioError(f"{key.path!r} is not a quantity; a Monte Carlo samples quantities only", source, where)
-    if not isinstance(raw, Mapping) or len(raw) != 1:
-        raise ScenarioError(f"expected one distribution such as {{uniform: [low, high]}} ({', '.join(_DISTRIBUTIONS)}), got {raw!r}", source, where)
-    kind, values = next(iter(raw.items()))
-    if kind not in _DISTRIBUTIONS:
-        close = difflib.get_close_matches(str(kind), list(_DISTRIBUTIONS), n=1, cutoff=0.6)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        raise ScenarioError(f"unknown distribution {kind!r}; {hint}valid: {', '.join(_DISTRIBUTIONS)}", source, where)
-    names = _DISTRIBUTIONS[kind]
-    where = f"{where}.{kind}"
-    if not isinstance(values, list) or len(values) != len(names):
-        raise ScenarioError(f"expected [{', '.join(names)}], got {values!r}", source, where)
-    parameters = [
-        spread_to_si(key, v, source, f"{where}[{i}]") if name == "standard deviation" else float(value_to_si(key, v, source, f"{where}[{i}]"))
-        for i, (name, v) in enumerate(zip(names, values))
-    ]
-    if kind == "normal" and parameters[1] < 0.0:
-        raise ScenarioError(f"expected a standard deviation >= 0, got {values[1]!r}", source, where)
-    if kind == "uniform" and not parameters[0] < parameters[1]:
-        raise ScenarioError(f"expected low < high, got {values!r}", source, where)
-    if kind == "triangular" and not (parameters[0] <= parameters[1] <= parameters[2] and parameters[0] < parameters[2]):
-        raise ScenarioError(f"expected low <= mode <= high and low < high, got {values!r}", source, where)
-    return kind, parameters, next((unit_text_of(v) for v in values if unit_text_of(v)), None)
+    distribution, unit_text, _ = parse_distribution(raw, key.unit, source, where, kinds=STUDY_KINDS)
+    return distribution.kind.value, list(distribution.parameters), unit_text
 
 
 def _whole(raw: Any, low: int, high: int, source: str | None, where: str) -> int:
