@@ -180,6 +180,34 @@ def _burners(keys: Mapping[str, Key]) -> dict[str, Any]:
 _SECTIONS = {"wind": _wind, "site": _site, "simulation": _simulation, "burners": _burners}
 
 
+def _optimize(keys: Mapping[str, Key]) -> dict[str, Any]:
+    """The optimize section, with ``robust`` (method, risk, confidence, samples, seed)."""
+    from .schema import ROBUST_SCHEMA
+
+    out = section(keys)
+    out["properties"]["robust"] = {**section(ROBUST_SCHEMA), "description": "One decision for every uncertain value of the "
+                                   "uncertainty: block: worst_case (every value in its bounds) or chance (P(strike) <= risk)."}
+    return out
+
+
+_SECTIONS["optimize"] = _optimize
+
+
+def uncertainty_schema() -> dict[str, Any]:
+    """The ``uncertainty:`` block: each quantity key (or a gust's value) to one distribution, optionally an offset."""
+    from .uncertainty import PARAMETER_NAMES
+
+    kinds = {kind.value: {"type": "array", "items": {"$ref": "#/$defs/study_value"}, "minItems": len(names), "maxItems": len(names),
+                          "description": f"[{', '.join(names)}]"} for kind, names in PARAMETER_NAMES.items()}
+    entry = {"type": "object", "properties": {**kinds, "offset": {"type": "boolean", "description": "The values are offsets from "
+             "the scenario's own value of the key."}}, "additionalProperties": False, "oneOf": [{"required": [k]} for k in kinds]}
+    keys = [k.path for k in _varied_keys() if k.kind.value == "number" and k.section not in ("simulation", "optimize")]
+    fields = "|".join(GUST_SCHEMA)
+    return {"type": "object", "properties": {path: entry for path in keys}, "patternProperties": {rf"^wind\.gusts\[[0-9]+\]\.({fields})$": entry},
+            "additionalProperties": False, "minProperties": 1,
+            "description": "Uncertain values for optimize.robust: dotted keys to uniform, triangular, normal or interval."}
+
+
 def _obstacle_key(key) -> dict[str, Any]:
     """One key of an obstacle type: a scenario Key, or an obstacle type's own key declaration."""
     if isinstance(key, Key):
@@ -232,7 +260,7 @@ def scenario_sections() -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     for name, keys in SCHEMA.items():
         if isinstance(keys, Key):
-            out[name] = obstacles_schema() if name == "obstacles" else key_schema(keys)
+            out[name] = obstacles_schema() if name == "obstacles" else uncertainty_schema() if name == "uncertainty" else key_schema(keys)
         else:
             out[name] = _SECTIONS.get(name, section)(keys)
     return out
