@@ -120,7 +120,7 @@ def bench_single_launch(scenario, repeats: int) -> dict:
         "max_abs_difference_rk4_compiled_vs_interpreted": float(np.max(np.abs(ours_rk4_c().T - ours_rk4()))),
         "max_abs_z_difference_cvodes_vs_peer_m": float(np.max(np.abs(z_cvodes - z_peer))),
         "max_abs_z_difference_rk4_vs_peer_m": float(np.max(np.abs(z_rk4 - z_peer))),
-        "goal": ">= 10x",
+        "goal": "(the 10x goal is retired: issue 17)",
     }
 
 
@@ -414,6 +414,7 @@ def _study_file(problems: Path, points: int, directory: Path, name: str) -> tupl
     from launchopt.scenario import read_yaml
 
     data = read_yaml(problems / "study_launch_envelope.yaml")
+    data["study"]["solver"] = "nlp"  # the workers' scaling of per-point solves (shooting solves every point in one process)
     side = max(2, int(round(math.sqrt(points))))
     rows = max(1, points // side)
     data["study"]["grid"] = {"wind.speed": {"start": "2 kn", "stop": "16 kn", "num": side},
@@ -434,7 +435,7 @@ def _finish(process: subprocess.Popen, command: list[str]) -> None:
 
 
 def bench_study(problems: Path, points: int, workers: int) -> dict:
-    """A min_launch_temperature study as a user runs it: ``launchopt study --workers 1`` against ``--workers N``.
+    """A min_launch_temperature study by the NLP solver as a user runs it: ``launchopt study --workers 1`` against ``--workers N``.
 
     Each is a fresh ``launchopt`` process (import, NLP builds and all), so
     neither side inherits the other's built solvers; they run serial,
@@ -480,12 +481,150 @@ def bench_study(problems: Path, points: int, workers: int) -> dict:
         "parallel_s": timings["parallel"],
         "machine_ceiling": ceiling,
         "ceiling_points": part_count,
-        "goal": ">= 1.7x with 2 workers",
+        "goal": "beside the machine's ceiling (the 1.7x goal is retired: issue 17)",
         "note": (f"each a fresh `launchopt study` process, import and solver builds included, run "
                  "serial, parallel, parallel, serial (total against total): "
                  + ", ".join(f"{a:.1f}/{b:.1f} s" for a, b in zip(timings["serial"], timings["parallel"])) + f"; machine ceiling {ceiling:.2f}x: "
                  f"{workers} independent serial runs of {part_count} points at once took {together:.1f} s, one alone {solo:.1f} s"),
     }
+
+
+def scipy_envelope_peer(scenario, obstacle, margin: float, limit: float, tolerance: float = 1e-4) -> float | None:
+    """The least release temperature clearing ``obstacle`` (a line) by ``margin``: bisection over ``solve_ivp``.
+
+    The SciPy peer of the launch-envelope study, as a plain script would do it:
+    bisection on [ambient, ``limit``] to ``tolerance`` K, each trial one
+    ``solve_ivp`` RK45 flight (rtol 1e-8, atol 1e-10) of the paper's equations
+    (:func:`numpy_peer_rhs`, frozen T_g, uniform wind) until it passes the line
+    (a terminal event), failing if it comes down to the ground first (another);
+    the line is cleared if the height there is at least its height + margin.
+    None: not even ``limit`` clears. [K]
+    """
+    import dataclasses
+
+    from scipy.integrate import solve_ivp
+
+    required = obstacle.height + margin
+
+    def passed(t, y):
+        return y[0] - obstacle.distance
+
+    def ground(t, y):
+        return y[2]
+
+    passed.terminal = ground.terminal = True
+    ground.direction = -1.0
+
+    def clears(temperature: float) -> bool:
+        hot = dataclasses.replace(scenario, launch=dataclasses.replace(scenario.launch, envelope_temperature=temperature))
+        y0 = [0.0, scenario.wind.speed, scenario.launch.height, 0.0]
+        flight = solve_ivp(numpy_peer_rhs(hot), (0.0, scenario.optimize.max_horizon), y0, method="RK45", rtol=1e-8, atol=1e-10,
+                           events=(passed, ground))
+        return flight.t_events[0].size > 0 and flight.y_events[0][0][2] >= required
+
+    low, high = scenario.site.temperature, limit
+    if not clears(high):
+        return None
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if clears(middle) else (middle, high)
+    return high
+
+
+def _envelope_file(problems: Path, directory: Path, winds: int, masses: int, name: str) -> Path:
+    """Issue 17's envelope study: winds 9-16 kn x inert masses 700-850 kg, problems/study_launch_envelope.yaml otherwise."""
+    import yaml
+
+    from launchopt.scenario import read_yaml
+
+    data = read_yaml(problems / "study_launch_envelope.yaml")
+    data["study"]["grid"] = {"wind.speed": {"start": "9 kn", "stop": "16 kn", "num": winds},
+                             "balloon.inert_mass": {"start": "700 kg", "stop": "850 kg", "num": masses}}
+    path = directory / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))  # the grid's order: wind outer, mass fastest
+    return path
+
+
+def _one_cpu():
+    """A ``preexec_fn`` pinning a child process to this process's first CPU (a no-op where not allowed)."""
+    with contextlib.suppress(AttributeError, OSError):
+        first = min(os.sched_getaffinity(0))
+        return lambda: os.sched_setaffinity(0, {first})
+    return None
+
+
+def bench_envelope_study(problems: Path, winds: int, masses: int, peer_subset: int, rounds: int) -> dict:
+    """The launch-envelope study as a user runs it (``launchopt study --workers 1``, the whole command) against the SciPy peer.
+
+    Ours: a fresh process each time (import, study file, shooting, every
+    point verified by cvodes, results written; ``--no-plots``), by default and
+    pinned to one CPU. The peer (:func:`scipy_envelope_peer`) runs in this
+    process on ``peer_subset`` points spread over the grid, scaled to the
+    study. Timed in alternation, ``rounds`` rounds, medians compared. Then the
+    peer answers every point once (untimed) to check the agreement.
+    """
+    from launchopt.studies import load_study
+    from launchopt.studies.keys import apply_inputs
+    from launchopt.studies.results import read_results
+    from launchopt.scenario import scenario_from_dict
+
+    with tempfile.TemporaryDirectory() as work:
+        work = Path(work)
+        spec = _envelope_file(problems, work, winds, masses, "envelope")
+        study = load_study(spec)
+        base = study.point_base()
+        scenarios = [scenario_from_dict(apply_inputs(base, point)) for point in study.points]
+        count = len(scenarios)
+        subset = [scenarios[k] for k in np.linspace(0, count - 1, min(peer_subset, count)).round().astype(int)]
+        line, margin = scenarios[0].obstacles[0], scenarios[0].optimize.clearance_margin
+        limit = scenarios[0].optimize.max_envelope_temperature
+
+        def peer():
+            for scenario in subset:
+                scipy_envelope_peer(scenario, line, margin, limit)
+
+        runs = iter(range(10**6))
+
+        def ours(pinned: bool):
+            def run():
+                out = work / f"out{next(runs)}"
+                command = _study_command(spec, out, 1)
+                _finish(subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                         preexec_fn=_one_cpu() if pinned else None), command)
+                ours.last = out
+            return run
+
+        medians = interleaved_medians({"peer": peer, "ours": ours(False), "ours_one_cpu": ours(True)}, rounds)
+        rows = read_results(ours.last / "results.csv")
+        record = json.loads((ours.last / "study.json").read_text())
+        answers = [parse_number(rows[k].get("min_launch_temperature_K")) for k in range(count)]
+        peer_answers = [scipy_envelope_peer(scenario, line, margin, limit) for scenario in scenarios]
+    peer_s = medians["peer"] * count / len(subset)
+    differences = [abs(a - b) for a, b in zip(answers, peer_answers) if a is not None and b is not None]
+    return {
+        "points": count,
+        "peer": "bisection to 1e-4 K over solve_ivp RK45 rtol 1e-8 atol 1e-10 (numpy equations), "
+                f"{len(subset)} points timed and scaled",
+        "peer_s_scaled": peer_s,
+        "peer_ms_per_point": 1e3 * peer_s / count,
+        "ours_s": medians["ours"],
+        "ours_ms_per_point": 1e3 * medians["ours"] / count,
+        "ours_one_cpu_s": medians["ours_one_cpu"],
+        "speedup": peer_s / medians["ours"],
+        "speedup_one_cpu": peer_s / medians["ours_one_cpu"],
+        "solver": record["study"]["solver"],
+        "statuses": record["counts"]["by_status"],
+        "compute_s": record["runs"][-1]["wall_s"],
+        "answered_by_both": len(differences),
+        "max_difference_from_peer_K": max(differences, default=math.nan),
+        "rounds": rounds,
+        "goal": ">= 20x (50x beyond issue 17); every point within 0.05 K of the peer",
+    }
+
+
+def parse_number(text: str | None) -> float | None:
+    """A results.csv cell as a float, or None when empty."""
+    return float(text) if text else None
 
 
 def machine() -> dict:
@@ -577,6 +716,7 @@ def _run_benchmarks(problems: Path, quick: bool) -> dict:
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
     results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20, 1 if quick else 3)
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
+    results["envelope_study"] = bench_envelope_study(problems, *((2, 2, 2, 1) if quick else (20, 10, 20, 3)))
     return results
 
 
@@ -613,6 +753,17 @@ def print_table(results: dict) -> None:
     print(row.format(f"min_launch_temperature study, {st['points']} points, --workers {st['workers']} vs 1",
                      f"{st['parallel_ms_per_point']:.0f} ms/pt", f"{st['serial_ms_per_point']:.0f} ms/pt", f"{st['speedup']:.2f}x", st["goal"]))
     print(f"  {st['note']}")
+    _print_envelope(results["envelope_study"], row)
+
+
+def _print_envelope(env: dict, row: str) -> None:
+    ms = lambda value: f"{value:.1f} ms/pt"  # noqa: E731
+    print(row.format(f"envelope study, {env['points']} points, launchopt study --workers 1 ({env['solver']})", ms(env["ours_ms_per_point"]),
+                     ms(env["peer_ms_per_point"]), f"{env['speedup']:.1f}x", env["goal"]))
+    print(row.format("  same, pinned to one CPU", ms(1e3 * env["ours_one_cpu_s"] / env["points"]), ms(env["peer_ms_per_point"]),
+                     f"{env['speedup_one_cpu']:.1f}x", ""))
+    print(f"  whole command {env['ours_s']:.2f} s (its points {env['compute_s']:.2f} s); peer: {env['peer']}; "
+          f"max |ours - peer| {env['max_difference_from_peer_K']:.1e} K over {env['answered_by_both']} points; statuses {env['statuses']}")
 
 
 if __name__ == "__main__":
