@@ -65,6 +65,35 @@ def headline(result) -> tuple[str, str, str]:
     return "NO ANSWER", f"the solver failed ({status}): do not use this card", _RED
 
 
+def _robust_words(robust: dict) -> str:
+    """The verdict's second line for a robust answer: what it holds for, and its verification."""
+    low, high = robust["risk_interval"]
+    if robust["method"] == "worst_case":
+        return (f"for every value of the uncertainty ({robust['scan_points']} scanned, none strikes); "
+                f"Monte Carlo P(strike) {robust['risk_estimate']:.3g} [{low:.3g}, {high:.3g}]")
+    return f"P(strike) at most {robust['risk']:g}: Monte Carlo {robust['risk_estimate']:.3g} [{low:.3g}, {high:.3g}] of {robust['verification_samples']}"
+
+
+def _robust_lines(result, scenario) -> list[str]:
+    """What a robust answer holds for: the method, its scenarios, the binding one and the verification."""
+    if getattr(result, "robust", None) is None:
+        return []
+    uncertainty = scenario.optimize.uncertainty
+    s = result.summary()["robust"]
+    lines = [f"Uncertain: {uncertainty.describe()}.",
+             f"Robust ({s['method'].replace('_', ' ')}): one plan for {len(s['scenarios'])} scenarios of the uncertainty, "
+             "flown the same whatever happens (open loop)."]
+    worst = ", ".join(f"{k} {uncertainty.shown(k, v)}" for k, v in s["worst_scenario"].items())
+    if worst:
+        lines.append(("Binding scenario" if s["method"] == "worst_case" else "Tightest of the verification's launches") + f": {worst}.")
+    if s["risk_estimate"] is not None:
+        low, high = s["risk_interval"]
+        lines.append(f"Verified on {s['verification_samples']} fresh launches: P(strike) {s['risk_estimate']:.4g}, "
+                     f"{100 * s['confidence']:g} % interval [{low:.4g}, {high:.4g}]"
+                     + ("" if s["risk"] is None else f" (allowed {s['risk']:g}; designed for {s['design_risk']:.4g})") + ".")
+    return lines
+
+
 def _conditions(scenario) -> list[str]:
     site, wind, balloon, burners = scenario.site, scenario.wind, scenario.balloon, scenario.burners
     altitude = site.pressure_altitude
@@ -220,7 +249,11 @@ def _flight(ax, result, scenario, shown) -> None:
         ax.text(0.5, 0.5, "no flight to show", transform=ax.transAxes, ha="center", va="center", fontsize=_HEADING)
         ax.set_axis_off()
         return
-    plot_clearance(flight, scenario.obstacles, result.clearance.margin, ax, title=None, flight_label=label)
+    robust = getattr(result, "robust", None)
+    fan = robust.trajectories if robust is not None else ()
+    fan_label = ("every scenario of the robust task ({count}), the same plan" if robust is None or robust.method == "worst_case"
+                 else "the NLP's scenarios ({count}): the medians and draws at the design quantile, the same plan")
+    plot_clearance(flight, scenario.obstacles, result.clearance.margin, ax, title=None, flight_label=label, fan=fan, fan_label=fan_label)
     if flight is not result.trajectory and result.trajectory is not None and result.pilot_plan is not None:
         ax.plot(result.trajectory.x, result.trajectory.z, color="tab:green", linestyle="--", linewidth=1.0)
         handles = [h for h in ax.get_legend().legend_handles]
@@ -240,12 +273,15 @@ def launch_card(result, scenario) -> Figure:
     figure.text(0.06, 0.953, f"Launch card: {_TASKS.get(s['task'], s['task'])}" + (f"  ·  {Path(scenario.source).name}" if scenario.source else ""),
                 fontsize=_BODY, va="top", color="0.3")
     big, small, color = headline(result)
+    if s["success"] and getattr(result, "robust", None) is not None:
+        small = _robust_words(s["robust"])
     failed = not s["success"]
     figure.patches.append(_box(figure, 0.04, 0.845, 0.92, 0.09, color))
     figure.text(0.5, 0.903, big, fontsize=_VERDICT if failed else _ANSWER, fontweight="bold", color=color, ha="center", va="center")
     figure.text(0.5, 0.862, textwrap.shorten(small, 110), fontsize=_BODY + 0.5, ha="center", va="center", color=color)
     y = _text(figure, 0.825, _conditions(scenario))
     y = _text(figure, y, _answer(result), fontweight="bold")
+    y = _text(figure, y, _robust_lines(result, scenario), size=_BODY - 0.5)
     if failed:
         y = _text(figure, y, [result.message], color=color)
     if scenario.burners.count:

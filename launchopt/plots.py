@@ -273,21 +273,28 @@ def write_figures(trajectory: Trajectory, directory: str | Path, comparisons: Se
 
 
 def plot_clearance(trajectory: Trajectory, obstacles=(), margin: float = 0.0, ax: Axes | None = None, title: str | None = "",
-                   flight_label: str = "height (verified re-simulation)") -> Axes:
+                   flight_label: str = "height (verified re-simulation)", fan: Sequence[Trajectory] = (),
+                   fan_label: str = "every scenario of the robust task ({count}), the same plan") -> Axes:
     """Height over downwind distance with the obstacles drawn to scale and the required heights in red.
 
-    ``title``: "" for the default, None for none.
+    ``title``: "" for the default, None for none. ``fan``: a robust task's scenarios
+    (:attr:`launchopt.ocp.robust.RobustReport.trajectories`), each flight drawn thin and grey beneath,
+    named in the legend by ``fan_label`` (``{count}``: how many).
     """
     ax = ax if ax is not None else Figure(figsize=(10.0, 5.5), layout="constrained").add_subplot()
+    for k, flight in enumerate(fan):  # the scenario fan: every scenario of the robust task flies the one plan
+        ax.plot(flight.x, flight.z, color="0.55", linewidth=0.9, alpha=0.8,
+                label=fan_label.format(count=len(fan)) if k == 0 else None)
     ax.plot(trajectory.x, trajectory.z, color="tab:green", label=flight_label)
     for obstacle in obstacles:  # each type draws itself and its required height
         obstacle.draw(ax, margin)
     ax.axhline(0.0, color="black", linewidth=0.8)
-    top = max([float(np.max(trajectory.z))] + [o.height + margin for o in obstacles])
-    ax.set_ylim(min(0.0, float(np.min(trajectory.z))) - 0.5, 1.15 * top + 0.5)
+    flights = [trajectory, *fan]
+    top = max([float(np.max(f.z)) for f in flights] + [o.height + margin for o in obstacles])
+    ax.set_ylim(min([0.0] + [float(np.min(f.z)) for f in flights]) - 0.5, 1.15 * top + 0.5)
     ax.set_xlabel("downwind distance [m]")
     ax.set_ylabel("height above ground [m]")
-    ax.legend(handles=ax.get_legend_handles_labels()[0] + _obstacle_legend(ax, 1, margin), loc="upper center",
+    ax.legend(handles=ax.get_legend_handles_labels()[0] + _obstacle_legend(ax, 1 + len(fan), margin), loc="upper center",
               bbox_to_anchor=(0.5, -0.14), ncols=2, fontsize="small", frameon=False)
     if title is not None:
         ax.set_title(title or f"{trajectory.scenario.name}: clearance")
@@ -377,14 +384,14 @@ def plot_burn_plan(continuous: Trajectory, plan: Trajectory | None, burns=(), ne
 
 
 def write_plan_figures(trajectory: Trajectory, directory: str | Path, obstacles=(), margin: float = 0.0, never_exceed: float | None = None,
-                       plan: Trajectory | None = None, burns=()) -> list[Path]:
-    """Write the optimisation figures (clearance to scale; envelope and burner; burn plan) as PNG."""
+                       plan: Trajectory | None = None, burns=(), fan: Sequence[Trajectory] = ()) -> list[Path]:
+    """Write the optimisation figures (clearance to scale, with a robust task's scenario ``fan``; envelope and burner; burn plan) as PNG."""
     directory = Path(directory)
     paths = []
     if burns or plan is not None:
         figure = plot_burn_plan(trajectory, plan, burns, never_exceed)[0].get_figure()
         paths.append(save_figure(figure, directory / BURN_PLAN_FIGURE))
-    clearance = plot_clearance(trajectory, obstacles, margin).get_figure()
+    clearance = plot_clearance(trajectory, obstacles, margin, fan=fan).get_figure()
     paths.append(save_figure(clearance, directory / PLAN_FIGURE_NAMES[0]))
     paths.append(save_figure(plot_thermal(trajectory, never_exceed)[0].get_figure(), directory / PLAN_FIGURE_NAMES[1]))
     return paths

@@ -56,9 +56,14 @@ def single_minima():
     return winds, np.array([_single(w) for w in winds])
 
 
-def test_worst_case_is_the_largest_single_minimum_of_a_fine_scan(single_minima):
+@pytest.fixture(scope="module")
+def worst_case():
     scenario = _powerline({"wind.speed": {"interval": ["8 kn", "14 kn"]}}, {"method": "worst_case"})
-    result = launchopt.optimize(scenario)
+    return launchopt.optimize(scenario), scenario
+
+
+def test_worst_case_is_the_largest_single_minimum_of_a_fine_scan(single_minima, worst_case):
+    result, scenario = worst_case
     assert result.success, result.message
     winds, minima = single_minima
     inside = (winds >= 8.0 - 1e-9) & (winds <= 14.0 + 1e-9)
@@ -186,3 +191,19 @@ def test_one_burn_plan_for_two_winds_costs_at_least_the_harder_wind():
     plans = [held(v.trajectory) for _, v in result.extras["flights"]]
     assert all(np.allclose(q, plans[0], atol=1e-6) for q in plans)  # one q(t), flown in every scenario
     assert result.summary()["robust"]["scan_strikes"] == 0
+
+
+def test_the_card_and_the_plan_figure_show_the_scenario_fan(worst_case, tmp_path):
+    from launchopt.card import launch_card
+    from launchopt.plots import plot_clearance, write_plan_figures
+
+    result, scenario = worst_case
+    texts = [t.get_text() for t in launch_card(result, scenario).texts]
+    assert any("Robust (worst case): one plan for 2 scenarios" in t for t in texts)
+    assert any("Binding scenario: wind.speed 8 kn" in t for t in texts)
+    assert any("for every value of the uncertainty (10000 scanned, none strikes)" in t for t in texts)
+    fan = result.robust.trajectories
+    ax = plot_clearance(result.trajectory, scenario.obstacles, scenario.clearance.margin, fan=fan)
+    assert len([line for line in ax.get_lines() if line.get_color() == "0.55"]) == len(fan) == 2
+    assert "every scenario of the robust task (2), the same plan" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert (tmp_path / "plan_trajectory.png") in write_plan_figures(result.trajectory, tmp_path, scenario.obstacles, 2.0, fan=fan)

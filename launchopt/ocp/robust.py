@@ -37,6 +37,7 @@ from .montecarlo import Decision, Launches, fly_many
 from .result import OptimizationResult, OptimizationStatus
 from .schedule import BurnerSchedule
 from .spec import SolveOptions, Specification
+from .verify import check_flight
 
 __all__ = ["RobustReport", "RobustProblem", "finish"]
 
@@ -236,22 +237,38 @@ def _common_schedule(result: OptimizationResult, grid) -> BurnerSchedule:
     return grid.schedule(np.array(held), end)
 
 
-def _tightest(result: OptimizationResult):
-    """The verification of the flight with the least height slack (the binding scenario), and its index."""
+def _shown(problem: RobustProblem, result: OptimizationResult, report: RobustReport):
+    """The scenario a result shows (index, name, verification against the true requirements).
+
+    worst_case: the binding one (least height slack). chance: the first (the values' medians, or the
+    quantile's scenario of an exact answer): the draws beside it sit at the design quantile, and with a
+    back-off their requirements are not the true ones. Its verification is checked again against the
+    scenario's own margin when the NLP's requirements carried a back-off.
+    """
     judged = [v for _, v in result.extras.get("flights", ())]
-    slacks = [math.inf if v is None or v.tightest is None else v.tightest.slack for v in judged]
-    index = int(np.argmin(slacks)) if judged else 0
-    return (judged[index] if judged else None), index
+    if not judged:
+        return 0, "", result.verification
+    if report.method == "worst_case":
+        slacks = [math.inf if v is None or v.tightest is None else v.tightest.slack for v in judged]
+        index, name = int(np.argmin(slacks)), "binding scenario"
+    else:
+        index, name = 0, "scenario of the quantile" if report.exact else "median scenario"
+    verification = judged[index]
+    if report.back_off != 0.0 and verification.trajectory is not None and verification.continued_from is None:
+        flown = verification.trajectory
+        verification = check_flight(flown.t, flown.states, flown.state_names, problem.clearance, result.max_envelope_temperature,
+                                    tolerance=problem.options.tolerance, trajectory=flown)
+    return index, name, verification
 
 
 def finish(problem: RobustProblem, result: OptimizationResult, report: RobustReport, passed: bool, verdict: str) -> OptimizationResult:
-    """``result`` with its robust report, its verification the binding scenario's, and the message saying both.
+    """``result`` with its robust report, the verification of the scenario it shows, and the message saying both.
 
     A converged NLP whose every flight clears but whose verification Monte Carlo (or scan) fails is VERIFICATION_FAILED.
     """
     status, verification, message = result.status, result.verification, f"{verdict}; {result.message}"
     if result.success:
-        verification, index = _tightest(result)
+        index, name, verification = _shown(problem, result, report)
         designs = report.scenarios
         where = "" if index >= len(designs) else f" ({problem.describe(designs[index])})"
         spec = problem.specification([problem.centre()])
@@ -264,9 +281,9 @@ def finish(problem: RobustProblem, result: OptimizationResult, report: RobustRep
             low, high = report.plan_risk_interval
             burns = ", ".join(f"{b.burners} burner{'s' if b.burners > 1 else ''} {b.start:g}-{b.end:g} s" for b in result.pilot_plan.burns)
             plan = f"; pilot plan ({burns or 'no burn'}) in the same Monte Carlo: P(strike) {report.plan_risk_estimate:.4g} [{low:.4g}, {high:.4g}]"
-        message = f"{verdict}; {answer}; binding scenario{where}: {verification.message}{plan}"
+        message = f"{verdict}; {answer}; {name}{where}: {verification.message}{plan}"
         if not passed:
             status = OptimizationStatus.VERIFICATION_FAILED
     objective = result.objective if status.is_success else math.nan
     return replace(result, status=status, success=status.is_success, message=message, objective=objective, robust=report,
-                   verification=verification)
+                   verification=verification, clearance=problem.clearance)

@@ -93,7 +93,7 @@ def _report(problem: RobustProblem, result: OptimizationResult, launches, design
         plan_risk_interval=None if plan_mc is None else plan_mc.interval(settings.confidence),
         note=note, trajectories=problem.trajectories(result),
     )
-    slack = float(launches.slack[launches.worst])
+    slack = round(float(launches.slack[launches.worst]), 3) + 0.0  # no "-0.000"
     scanned = (f"{what}: {'every one' if strikes == 0 else f'{strikes}'} of the {points} values of the verification scan "
                f"{'clears' if strikes == 0 else 'STRIKE'} after {rounds} solve{'s' if rounds > 1 else ''} over {count}; "
                f"tightest {problem.describe(worst)} ({slack:+.3f} m); Monte Carlo of {len(verification)} launches: "
