@@ -60,6 +60,8 @@ def headline(result) -> tuple[str, str, str]:
         return "NOT REACHED", "an obstacle is never reached within the longest flight: there is no clearance answer", _AMBER
     if status == "infeasible":
         return "INFEASIBLE", "no launch clears every obstacle within the limits: do not launch into this", _RED
+    if status == "verification_failed" and getattr(result, "robust", None) is not None:
+        return "NOT VERIFIED", "the answer fails its verification (scan or Monte Carlo) over the uncertainty: do not use it", _RED
     if status == "verification_failed":
         return "NOT VERIFIED", "the optimum fails its re-simulation: do not use it", _RED
     return "NO ANSWER", f"the solver failed ({status}): do not use this card", _RED

@@ -39,7 +39,8 @@ STATUSES: dict[str, Status] = {s.name: s for s in (
     Status("acceptable", "Ipopt stopped at its acceptable tolerances and the re-simulation clears every constraint", EXIT_OK, "numbers"),
     Status("infeasible", "no decision meets the constraints, e.g. it needs more than the never-exceed temperature (the message "
            "names the constraint)", EXIT_NOT_SUCCESSFUL, "least temperature / fuel null; the diagnosis flight's heights"),
-    Status("verification_failed", "Ipopt converged but the re-simulation violates a constraint by more than the tolerance",
+    Status("verification_failed", "Ipopt converged but the re-simulation violates a constraint by more than the tolerance (a robust "
+           "task: or its verification scan finds a strike, or its Monte Carlo's upper bound on P(strike) is above the risk)",
            EXIT_NOT_SUCCESSFUL, "least temperature / fuel null; the re-simulated heights"),
     Status("iteration_limit", "Ipopt ran out of iterations or time", EXIT_FAILURE, "null"),
     Status("restoration_failed", "Ipopt's feasibility restoration failed", EXIT_FAILURE, "null"),

@@ -207,3 +207,24 @@ def test_the_card_and_the_plan_figure_show_the_scenario_fan(worst_case, tmp_path
     assert len([line for line in ax.get_lines() if line.get_color() == "0.55"]) == len(fan) == 2
     assert "every scenario of the robust task (2), the same plan" in [t.get_text() for t in ax.get_legend().get_texts()]
     assert (tmp_path / "plan_trajectory.png") in write_plan_figures(result.trajectory, tmp_path, scenario.obstacles, 2.0, fan=fan)
+
+
+def test_an_answer_whose_monte_carlo_fails_is_not_verified(monkeypatch):
+    # A verification that sees every launch strike (patched in): the answer is refused, after the two
+    # lower design risks were tried, with the status and words of a failed verification.
+    from launchopt.card import headline
+    from launchopt.ocp.montecarlo import Launches
+    from launchopt.ocp.robust import RobustProblem
+
+    def everything_strikes(self, decision, horizon, rng):
+        n = self.settings.samples
+        return Launches({}, np.full(n, -1.0), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, bool), 0.01, horizon)
+
+    monkeypatch.setattr(RobustProblem, "verify", everything_strikes)
+    scenario = _powerline({"wind.speed": {"normal": ["11 kn", "1.5 kn"]}}, {"method": "chance", "risk": 0.05})
+    result = launchopt.optimize(scenario)
+    summary = result.summary()
+    assert result.status.value == "verification_failed" and not result.success and summary["min_launch_temperature_K"] is None
+    assert summary["robust"]["risk_estimate"] == 1.0 and "FAILS" in result.message
+    assert summary["robust"]["design_risk"] == pytest.approx(design_risk(0.05, 10_000, 0.95) * 0.8**2)
+    assert headline(result)[0] == "NOT VERIFIED" and "verification (scan or Monte Carlo)" in headline(result)[1]
