@@ -12,7 +12,6 @@ see these curves: they solve multi-scenario NLPs and fly Monte Carlos on the bat
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 from statistics import NormalDist
 

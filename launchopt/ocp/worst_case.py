@@ -23,7 +23,6 @@ needs a scan without a strike.
 
 from __future__ import annotations
 
-import numpy as np
 
 from ..errors import ParameterError
 from .result import OptimizationResult

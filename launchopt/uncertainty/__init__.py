@@ -1,0 +1,30 @@
+"""Uncertain values of a scenario: the ``uncertainty:`` block, its distributions, samples, bounds and scans.
+
+::
+
+    uncertainty:
+      wind.speed: {interval: [9 kn, 13 kn]}              # worst_case: every value in it
+      balloon.lift_coefficient: {normal: [0.25, 0.025]}  # chance: P(strike) over these
+      balloon.drag_coefficient_lateral: {triangular: [0.56, 0.70, 0.84]}
+      wind.speed: {normal: [0 kn, 1.5 kn], offset: true} # about the scenario's own wind.speed
+
+Each entry is a dotted scenario key (a quantity, as a study varies, or one of a
+list's entries: ``wind.gusts[0].amplitude``) and one
+distribution in the syntax of ``study.monte_carlo.distributions`` —
+``uniform: [low, high]``, ``triangular: [low, mode, high]``,
+``normal: [mean, standard deviation]`` (a spread: ``"2 degC"`` is 2 K) — or
+``interval: [low, high]``, a range with no probabilities (worst_case only).
+``offset: true`` makes the values offsets from the scenario's own value, so a
+study that varies that key moves the distribution with it.
+
+Plain floats and numpy, SI inside. :func:`parse_distribution` is the one parser of
+the distribution syntax (the study's Monte Carlo uses it too); the keys are
+checked against the schema the caller passes (:data:`launchopt.schema.SCHEMA`).
+"""
+
+from .distributions import PARAMETER_NAMES, STUDY_KINDS, Distribution, DistributionKind
+from .reader import parse_distribution, parse_uncertainty
+from .values import UncertainValue, Uncertainty, scenario_at
+
+__all__ = ["DistributionKind", "Distribution", "UncertainValue", "Uncertainty", "parse_distribution", "parse_uncertainty",
+           "scenario_at", "PARAMETER_NAMES", "STUDY_KINDS"]
