@@ -17,6 +17,11 @@ Layout (imports flow downwards):
 ``driver``       :func:`solve`, the one driver of every task: guess, phases, build, solve, verify, diagnose, result
 ``fuel``         :func:`min_fuel` and the burner inputs both burner tasks check
 ``tasks``        :func:`min_launch_temperature` (burners as decisions too when allowed) and :data:`TASKS`, every task by its Task
+``shared``       one burn plan for several flights: q(t) on a common grid of fixed times (robust tasks)
+``montecarlo``   many launches of one decision on the compiled batch grid: which strike, by how much
+``robust``       a task over the ``uncertainty:`` block: :class:`RobustProblem`, :class:`RobustReport`
+``worst_case``   clear every value in the bounds: vertices, the NLP, a fine scan adding striking values
+``chance``       P(strike) <= risk: exact by a quantile, or sampled scenarios with a back-off; verified
 
 Example::
 
