@@ -58,7 +58,7 @@ from .keys import apply_inputs
 from .results import flatten, make_row
 from .tasks import EVENTS
 
-__all__ = ["TOLERANCE", "STEP", "shooting_results", "solve_scenarios"]
+__all__ = ["TOLERANCE", "STEP", "solve", "shooting_results"]
 
 #: Each answer is within this of the root of the clearance (the bracket's width). [K]
 TOLERANCE = 1e-4
@@ -117,6 +117,10 @@ def _prepare(scenario) -> _Point:
     from ..optimize import _KEYS, _with_horizon  # the optimisation's own horizon rule and key names
 
     settings = scenario.optimize or OptimizeSettings()
+    if settings.burners_allowed or settings.robust is not None:
+        key = "optimize.burners_allowed" if settings.burners_allowed else "optimize.robust"
+        raise ScenarioError("the shooting solver takes one decision, the release temperature: no burners, not robust",
+                            scenario.source, key)
     try:
         flown = _with_horizon(scenario, settings)
         spec = release_temperature_task(
@@ -238,7 +242,7 @@ def _use_jit(points: int) -> bool:
     return points * _TRIALS_PER_POINT >= _JIT_LAUNCHES and compiler_available()
 
 
-def solve_scenarios(points: list[_Point], jit: bool | None = None) -> list[_Root]:
+def _solve_points(points: list[_Point], jit: bool | None = None) -> list[_Root]:
     """The roots of prepared points, solved in batches of one structure (input order kept)."""
     jit = _use_jit(len(points)) if jit is None else jit
     roots: list[_Root | None] = [None] * len(points)
@@ -327,12 +331,12 @@ def _solved(points: list[_Point], jit: bool | None) -> list[OptimizationResult]:
 
 def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[int, OptimizationResult]]:
     """The points' roots, and the verified ground-only answers of those not reached (by position)."""
-    roots = solve_scenarios(points, jit)
+    roots = _solve_points(points, jit)
     unreached = [k for k, root in enumerate(roots) if root.status == "not_reached"]
     grounds = {}
     if unreached:
         ground_points = [_ground_only_point(points[k]) for k in unreached]
-        for k, ground_point, ground_root in zip(unreached, ground_points, solve_scenarios(ground_points, jit)):
+        for k, ground_point, ground_root in zip(unreached, ground_points, _solve_points(ground_points, jit)):
             grounds[k] = _result(ground_point, ground_root)
             roots[k].seconds += ground_root.seconds
     return roots, grounds
