@@ -209,6 +209,10 @@ def _solve_batch(batch: _Batch) -> list[_Root]:
 
 
 def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root], halvings: int = 0) -> None:
+    """Narrow the brackets of the points ``rows`` to :data:`TOLERANCE`, check each answer at half the step, store their roots.
+
+    A point whose error estimate exceeds the tolerance is bracketed again at half the step (at most :data:`_HALVINGS` times).
+    """
     grid = batch.grid
     for _ in range(halvings):
         grid = grid.halved()
