@@ -195,7 +195,10 @@ def _by_sampled_scenarios(problem: RobustProblem, target: float) -> Optimization
                 designs = [centre] + _boundary(flown, index)
             else:
                 step = -quantile if math.isfinite(quantile) else max(1.0, 2.0 * abs(back_off))
-                back_off = max(back_off + step + (1e-3 if step > 0 else 0.0), -problem.clearance.margin)
+                tuned = max(back_off + step + (1e-3 if step > 0 else 0.0), -problem.clearance.margin)
+                if tuned == back_off:  # no margin left to give back: as little conservatism as the requirements allow
+                    break
+                back_off = tuned
         if not result.success or flown is None:
             break
         verification = problem.verify(problem.decision(result), problem.horizon(result), streams[1 + retry])

@@ -160,6 +160,9 @@ class Launches:
 
 
 def _threads() -> int:
+    """One fewer than this process's CPUs (at least 1), and 1 in a study's worker process (OMP_NUM_THREADS=1 there)."""
+    if os.environ.get("OMP_NUM_THREADS", "").strip() == "1":
+        return 1
     try:
         cpus = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
