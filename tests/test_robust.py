@@ -97,7 +97,7 @@ def test_chance_is_the_quantile_answer_and_its_exact_risk_is_below_the_bound(sin
     exact = _exact_strike_probability(result.launch_temperature, winds, minima, 11.0, 1.5)
     quantile_answer = _single(11.0 + 1.5 * NormalDist().inv_cdf(0.05))
     # Must show: exact P(strike) <= 0.06 and at most 0.5 K above the exact 5 %-quantile answer.
-    # Measured: P 0.0411 (the design's 0.04107), 0.044 K above it.
+    # Measured: P 0.0411 (the design's 0.04107), 0.050 K above it.
     assert exact <= 0.06
     assert result.launch_temperature <= quantile_answer + 0.5
     robust = result.summary()["robust"]
