@@ -202,6 +202,7 @@ def _optimize(args: argparse.Namespace) -> int:
                 write_plan_figures(
                     trajectory, staging, scenario.obstacles, scenario.clearance.margin, result.max_envelope_temperature,
                     plan=plan_flight, burns=() if plan is None else plan.burns,
+                    fan=() if result.robust is None else tuple(result.robust.trajectories),
                 )
         if not args.no_plots:  # the pilot's one page, for every outcome (infeasible and not reached say so)
             from ..card import write_launch_card
