@@ -24,7 +24,8 @@ EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
 _EPILOG = """\
 exit codes:
   0  done, results written
-  1  done, but the result is not a success (optimisation tasks: infeasible or unverified)
+  1  done, but the result is not a success: not_reached, infeasible or verification_failed
+     (README, "Statuses and exit codes")
   2  bad input: scenario file, arguments, an existing non-empty --out without --force, or
      an --out that --force may not replace (not written by launchopt, or holding the input)
   3  solver or internal failure
@@ -32,6 +33,13 @@ exit codes:
 Scenario files are YAML; a plain number is SI (temperatures in K), a string
 carries its unit ("11 kn", "950 hPa", "108 degC"). See README.md.
 """
+
+
+def _output_arguments(command: argparse.ArgumentParser) -> None:
+    """The output options simulate and optimize share: --force, --no-plots, --quiet."""
+    command.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
+    command.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    command.add_argument("--quiet", action="store_true", help="print nothing on success")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -57,9 +65,7 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
     sim.add_argument("--method", choices=[m.value for m in Method], help="integration method (default: the scenario's, else cvodes)")
     sim.add_argument("--step", type=float, metavar="S", help="fixed step and output sampling in seconds (default: the scenario's, else 0.1)")
-    sim.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
-    sim.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    sim.add_argument("--quiet", action="store_true", help="print nothing on success")
+    _output_arguments(sim)
     opt = commands.add_parser(
         "optimize",
         help="minimum launch temperature or minimum-fuel burns that clear the obstacles, verified by re-simulation",
@@ -73,9 +79,7 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("file", metavar="FILE", help="scenario YAML file with obstacles: and optimize:")
     opt.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
     opt.add_argument("--task", choices=[t.value for t in Task], help="override optimize.task")
-    opt.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
-    opt.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    opt.add_argument("--quiet", action="store_true", help="print nothing on success")
+    _output_arguments(opt)
     from . import fit as cli_fit, study as cli_study
 
     cli_study.add_parser(commands)
