@@ -1,7 +1,7 @@
 """Command line: ``launchopt simulate | optimize | study | fit FILE --out DIR``, ``launchopt bench``, ``launchopt schema``.
 
-Exit codes: 0 done; 1 done, but the answer is not a success (reserved for the
-optimisation tasks: infeasible or unverified); 2 bad input (scenario file,
+Exit codes (launchopt.status): 0 done; 1 done, but the answer is not a success
+(not_reached, infeasible, verification_failed); 2 bad input (scenario file,
 arguments, existing output directory); 3 solver or internal failure.
 """
 
