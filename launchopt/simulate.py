@@ -83,7 +83,7 @@ def _prepare(scenario: Scenario, method: Method, settings) -> _Launch:
 
 
 @functools.lru_cache(maxsize=64)
-def _mapped_outputs(options: ModelOptions, count: int) -> ca.Function:
+def mapped_outputs(options: ModelOptions, count: int) -> ca.Function:
     """The model's outputs at ``count`` samples sharing one parameter vector."""
     model = build_model(options)
     x, u = ca.MX.sym("X", model.n_states, count), ca.MX.sym("U", model.n_controls, count)
@@ -93,7 +93,7 @@ def _mapped_outputs(options: ModelOptions, count: int) -> ca.Function:
 
 def _trajectory(launch: _Launch, t, states, control_samples, status, message, contacts=()) -> Trajectory:
     model = launch.model
-    (outputs,) = evaluate(_mapped_outputs(launch.options, len(t)), states.T, control_samples.T, launch.p)
+    (outputs,) = evaluate(mapped_outputs(launch.options, len(t)), states.T, control_samples.T, launch.p)
     outputs = outputs.T
     if not (np.all(np.isfinite(states)) and np.all(np.isfinite(outputs))):
         raise SolverError(f"scenario {launch.scenario.name!r}: {launch.method.value} produced non-finite values", status="non_finite")
@@ -125,13 +125,18 @@ def _integrated(launch: _Launch, substeps: int) -> tuple[np.ndarray, bool]:
                           status="integrator_error") from exc
 
 
+def completed_message(scenario: Scenario) -> str:
+    """What a completed flight says of its end: the horizon reached, or (``auto``) the last obstacle passed."""
+    if not scenario.simulation.auto:
+        return "reached the end of the horizon"
+    return f"passed the last obstacle's end at {scenario.end_distance:g} m"
+
+
 def _ending(launch: _Launch, states: np.ndarray, passed: bool) -> tuple[SimulationStatus, str]:
     """How a flight without ground contact ends: the horizon, or (``auto``) the last obstacle passed or not reached."""
-    if not launch.settings.auto:
-        return SimulationStatus.COMPLETED, "reached the end of the horizon"
     scenario, model = launch.scenario, launch.model
-    if passed:
-        return SimulationStatus.COMPLETED, f"passed the last obstacle's end at {scenario.end_distance:g} m"
+    if not launch.settings.auto or passed:
+        return SimulationStatus.COMPLETED, completed_message(scenario)
     return (SimulationStatus.NOT_REACHED,
             f"the last obstacle's end at {scenario.end_distance:g} m is not reached within {launch.settings.duration:g} s: the balloon is "
             f"{states[-1, model.state_index('x')]:.1f} m downwind at {states[-1, model.state_index('z')]:.1f} m then "

@@ -55,6 +55,30 @@ def _first_sign_change(t: np.ndarray, y: np.ndarray) -> float | None:
     return None
 
 
+class _Derived:
+    """The ``outputs`` field: an array, or a zero-argument callable that computes it on first reading.
+
+    A re-simulation whose derived quantities nobody may read (a study point's
+    verification) passes a callable; it is called once, when ``outputs`` is
+    first read, and its array kept (read-only) in place of it.
+    """
+
+    def __set_name__(self, owner, name):
+        self.slot = f"_{name}"
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            raise AttributeError(self.slot)  # no default: the field stays required
+        value = obj.__dict__[self.slot]
+        if callable(value):
+            value = _readonly(value())
+            obj.__dict__[self.slot] = value
+        return value
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.slot] = value if callable(value) else _readonly(value)
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """A simulated launch, sampled in time, all arrays in SI.
@@ -68,7 +92,7 @@ class Trajectory:
     t: np.ndarray
     states: np.ndarray
     controls: np.ndarray
-    outputs: np.ndarray
+    outputs: np.ndarray = _Derived()  #: or a callable computing it on first reading (see _Derived)
     state_names: tuple[str, ...]
     control_names: tuple[str, ...]
     output_names: tuple[str, ...]
@@ -81,7 +105,7 @@ class Trajectory:
     closed_form: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
-        for name in ("t", "states", "controls", "outputs"):
+        for name in ("t", "states", "controls"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
 
     # -- access by name -------------------------------------------------

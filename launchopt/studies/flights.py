@@ -39,8 +39,10 @@ __all__ = ["CHUNK_STEPS", "Grid", "Flights", "fly", "clearance_margins"]
 
 #: Steps of one batch call; a longer flight takes several (only the flights still short of their end). One grid
 #: length for every horizon: the compiled grid is built once per model (a grid of a 600-s horizon in one call
-#: took 20 s to compile, and its output buffer ~7 ms a call to set up).
-CHUNK_STEPS = 400
+#: took 20 s to compile, and its output buffer ~7 ms a call to set up). 200 steps (20 s at 0.1 s) bracketed
+#: issue 17's 200-point envelope (flights of 18-33 s) in 0.107 s against 0.174 s with 400 steps and 0.126 s
+#: with 100 (medians of 5, same answers bit for bit): a flight ends at most a chunk after its end.
+CHUNK_STEPS = 200
 _NEWTON_ITERATIONS = 6
 
 

@@ -23,7 +23,9 @@ the tail; or the fixed horizon). Every point of a study is solved at once:
    be within :data:`TOLERANCE` (else the point is solved again at half the step);
 4. **verification**: every answer is re-simulated by the optimisation's own
    verification (:func:`launchopt.ocp.verify.verify_launch`, cvodes at tight
-   tolerance) before it is called a success.
+   tolerance) before it is called a success; a batch's answers together
+   (:func:`launchopt.ocp.verify_many.verify_launches`: one stacked cvodes run,
+   each launch at verify_launch's tolerance; a failure verified again alone).
 
 The results are :class:`~launchopt.ocp.OptimizationResult` summaries with the
 NLP path's statuses and messages, and ``solver: shooting``.
@@ -47,7 +49,8 @@ from ..ocp.horizon import flight_end_words, flight_span, ground_only, not_reache
 from ..ocp.result import CollocationTrajectory, OptimizationResult, OptimizationStatus
 from ..ocp.solution import celsius
 from ..ocp.tasks import release_temperature_task
-from ..ocp.verify import verify_launch
+from ..ocp.verify import Verification, verify_launch
+from ..ocp.verify_many import verify_launches
 from ..scenario import scenario_from_dict
 from ..settings import OptimizeSettings
 from .bracket import Brackets
@@ -70,6 +73,7 @@ _HALVINGS = 2  #: at most this many step halvings for a point whose error check 
 #: Without LAUNCHOPT_JIT, the grid is compiled from this many launches on (as simulate_many's AUTO_JIT_POINTS).
 _JIT_LAUNCHES = 1000
 _TRIALS_PER_POINT = 12  #: about the launches a point takes (its ends, the bracket and the check)
+_ANSWERS = ("root", "ambient")  #: the roots whose answer is verified (a failing end has its own diagnosis)
 
 
 @dataclass(frozen=True)
@@ -280,8 +284,23 @@ def _flown(verification) -> CollocationTrajectory | None:
                                  trajectory.state_names, ("burner_fraction",))
 
 
-def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None) -> OptimizationResult:
-    """The OptimizationResult of a solved point, verified by re-simulation (statuses and messages as the NLP path's)."""
+def _verifications(points: list[_Point], roots: list[_Root]) -> list[Verification | None]:
+    """The re-simulation of every answer (a root, or ambient), all verified together; None for the other points."""
+    answered = [k for k, root in enumerate(roots) if root.status in _ANSWERS]
+    found = verify_launches([_released(points[k], roots[k].temperature) for k in answered],
+                            [points[k].flight.clearance for k in answered], [points[k].limit for k in answered])
+    verifications: list[Verification | None] = [None] * len(points)
+    for k, verification in zip(answered, found):
+        verifications[k] = verification
+    return verifications
+
+
+def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None,
+            verification: Verification | None = None) -> OptimizationResult:
+    """The OptimizationResult of a solved point, verified by re-simulation (statuses and messages as the NLP path's).
+
+    ``verification``: the answer's re-simulation, if already done (:func:`_verifications`).
+    """
     spec, flight, limit = point.spec, point.flight, point.limit
     common = dict(task=spec.task, max_envelope_temperature=limit, clearance=flight.clearance, iterations=root.iterations,
                   solve_time=root.seconds, minimised=spec.objective.state,
@@ -302,7 +321,8 @@ def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None
                                       message=message, objective=math.nan, launch_temperature=limit, collocation=None,
                                       diagnosis=diagnosis, **common)
     temperature = root.temperature
-    verification = verify_launch(_released(point, temperature), flight.clearance, limit)
+    if verification is None:
+        verification = verify_launch(_released(point, temperature), flight.clearance, limit)
     if verification.clears:
         status, message = OptimizationStatus.SUCCESS, f"{spec.words.of(spec.words.answer, temperature)}; {verification.message}"
     else:
@@ -330,7 +350,8 @@ def solve(scenarios: list, jit: bool | None = None) -> list[OptimizationResult]:
 
 def _solved(points: list[_Point], jit: bool | None) -> list[OptimizationResult]:
     roots, grounds = _roots(points, jit)
-    return [_result(point, root, grounds.get(k)) for k, (point, root) in enumerate(zip(points, roots))]
+    verifications = _verifications(points, roots)
+    return [_result(point, root, grounds.get(k), verifications[k]) for k, (point, root) in enumerate(zip(points, roots))]
 
 
 def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[int, OptimizationResult]]:
@@ -340,8 +361,10 @@ def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[in
     grounds = {}
     if unreached:
         ground_points = [_ground_only_point(points[k]) for k in unreached]
-        for k, ground_point, ground_root in zip(unreached, ground_points, _solve_points(ground_points, jit)):
-            grounds[k] = _result(ground_point, ground_root)
+        ground_roots = _solve_points(ground_points, jit)
+        for k, ground_point, ground_root, verification in zip(unreached, ground_points, ground_roots,
+                                                               _verifications(ground_points, ground_roots)):
+            grounds[k] = _result(ground_point, ground_root, verification=verification)
             roots[k].seconds += ground_root.seconds
     return roots, grounds
 
@@ -377,8 +400,11 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
     order = sorted(prepared)
     try:
         roots, grounds = _roots([prepared[i] for i in order], None)
+        started = time.perf_counter()
+        verifications = _verifications([prepared[i] for i in order], roots)
+        share = (time.perf_counter() - started) / max(1, len(order))
     except Exception as exc:  # noqa: BLE001 - the batch failed: every point of it is a failed row, as evaluate_point makes it
-        roots, grounds = [], {}
+        roots, grounds, verifications, share = [], {}, [], 0.0
         for i in order:
             failed[i] = _exception_row(exc)
     solved = {i: (k, root) for k, (i, root) in enumerate(zip(order, roots))}
@@ -390,10 +416,10 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
             if index in solved:
                 k, root = solved[index]
                 try:
-                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k))), False
+                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k), verifications[k])), False
                 except Exception as exc:  # noqa: BLE001 - one point's failure must not lose the study
                     outcome, internal = _exception_row(exc)
-                spent = seconds[index] + root.seconds + time.perf_counter() - started
+                spent = seconds[index] + root.seconds + share + time.perf_counter() - started
             else:
                 (outcome, internal), spent = failed[index], seconds[index]
             flat = flatten(outcome.get("summary") or {})
