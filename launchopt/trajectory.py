@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 from typing import Any, Mapping
 
@@ -56,27 +56,36 @@ def _first_sign_change(t: np.ndarray, y: np.ndarray) -> float | None:
 
 
 class _Derived:
-    """The ``outputs`` field: an array, or a zero-argument callable that computes it on first reading.
+    """A field given as its value, or as a zero-argument callable that computes it on first reading.
 
     A re-simulation whose derived quantities nobody may read (a study point's
-    verification) passes a callable; it is called once, when ``outputs`` is
-    first read, and its array kept (read-only) in place of it.
+    verification) passes callables; each is called once, when its field is
+    first read, and the value kept in place of it. ``convert`` makes the
+    stored value (a read-only array for ``outputs``); ``empty``, if given, is
+    the field's default (a field without it is required).
     """
+
+    def __init__(self, convert, empty=None):
+        self.convert, self.empty = convert, empty
 
     def __set_name__(self, owner, name):
         self.slot = f"_{name}"
 
     def __get__(self, obj, owner=None):
         if obj is None:
-            raise AttributeError(self.slot)  # no default: the field stays required
+            if self.empty is None:
+                raise AttributeError(self.slot)  # no default: the field stays required
+            return None  # the default, turned into empty() by __set__
         value = obj.__dict__[self.slot]
         if callable(value):
-            value = _readonly(value())
+            value = self.convert(value())
             obj.__dict__[self.slot] = value
         return value
 
     def __set__(self, obj, value):
-        obj.__dict__[self.slot] = value if callable(value) else _readonly(value)
+        if value is None and self.empty is not None:
+            value = self.empty()
+        obj.__dict__[self.slot] = value if callable(value) else self.convert(value)
 
 
 @dataclass(frozen=True)
@@ -92,7 +101,7 @@ class Trajectory:
     t: np.ndarray
     states: np.ndarray
     controls: np.ndarray
-    outputs: np.ndarray = _Derived()  #: or a callable computing it on first reading (see _Derived)
+    outputs: np.ndarray = _Derived(_readonly)  #: or a callable computing it on first reading (see _Derived)
     state_names: tuple[str, ...]
     control_names: tuple[str, ...]
     output_names: tuple[str, ...]
@@ -102,7 +111,7 @@ class Trajectory:
     status: SimulationStatus
     message: str
     ground_contacts: tuple[GroundContact, ...] = ()
-    closed_form: Mapping[str, Any] = field(default_factory=dict)
+    closed_form: Mapping[str, Any] = _Derived(dict, empty=dict)  #: or a callable computing it on first reading
 
     def __post_init__(self):
         for name in ("t", "states", "controls"):

@@ -65,6 +65,12 @@ def _outputs(options, states: np.ndarray, p: np.ndarray) -> np.ndarray:
     return evaluate(mapped_outputs(options, len(states)), states.T, controls.T, p)[0].T
 
 
+def _closed_forms(scenario: Scenario, options, p: np.ndarray) -> dict:
+    """A trajectory's closed forms, as simulate computes them."""
+    wind = build_model(options).wind_speed(scenario.launch.height, p)
+    return closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch, wind)
+
+
 def verify_launches(
     scenarios: Sequence[Scenario],
     clearances: Sequence[ClearanceRequirement],
@@ -134,8 +140,7 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
             t=t, states=states, controls=np.zeros((len(t), model.n_controls)), outputs=partial(_outputs, options, states, p[j]),
             state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
-            message=completed_message(scenario), closed_form=closed_forms(scenario.balloon, scenario.site, scenario.wind,
-                                                                         scenario.launch, model.wind_speed(scenario.launch.height, p[j])),
+            message=completed_message(scenario), closed_form=partial(_closed_forms, scenario, options, p[j]),
         )
         verdict = check_flight(t, states, model.state_names, clearances[j], limits[j], tolerance=tolerance,
                                temperature_tolerance=temperature_tolerance, trajectory=trajectory)
