@@ -209,13 +209,9 @@ class Model:
     def initial_state(self, launch: Launch, wind_speed_at_release: float | np.ndarray) -> np.ndarray:
         """State vector at release; slip speed u0 = w(z0) - v_x0. [SI]
 
-        With an array of N wind speeds (one launch, N winds): N x n_states.
+        With an array of N wind speeds, or a launch whose fields are arrays
+        of N values (N launches): N x n_states.
         """
-        if np.ndim(wind_speed_at_release):
-            wind = np.asarray(wind_speed_at_release, dtype=float)
-            states = np.tile(self.initial_state(launch, 0.0), (wind.size, 1))
-            states[:, self.state_index("u")] = wind - launch.ground_speed
-            return states
         values = {
             "x": launch.distance,
             "u": wind_speed_at_release - launch.ground_speed,
@@ -225,7 +221,10 @@ class Model:
             "fuel_mass": 0.0,
             CLOCK: 0.0,
         }
-        return np.array([values[name] for name in self.state_names], dtype=float)
+        columns = [values[name] for name in self.state_names]
+        if any(np.ndim(value) for value in columns):
+            return np.column_stack(np.broadcast_arrays(*(np.asarray(value, dtype=float) for value in columns)))
+        return np.array(columns, dtype=float)
 
 
 @dataclass(frozen=True)

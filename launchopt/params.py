@@ -496,8 +496,16 @@ class Scenario:
         """A bound on the slip speed |u| over the flight below the ceiling (:func:`_largest_slip`). [m/s]"""
         return _largest_slip(self.wind_extremes, self.launch)
 
+    #: The cross-section checks ``__post_init__`` runs, in order (simulate_many runs on a point only
+    #: those that read a section it changes: launchopt.studies.points).
+    CHECKS = ("_check_name", "_check_plan", "_check_bounds")
+
     def __post_init__(self):
-        self._check_name()
+        for check in self.CHECKS:
+            getattr(self, check)()
+
+    def _check_plan(self) -> None:
+        """The obstacles (sorted, not overlapping, distinct names), an ``auto`` horizon's obstacles, the burns within the horizon."""
         self.clearance  # noqa: B018 - validates: sorted, not overlapping, distinct names
         if self.simulation.auto and not self.obstacles:
             raise ParameterError("simulation.duration", "duration: auto runs until the last obstacle is passed, but there are no obstacles; give a time")
@@ -507,6 +515,9 @@ class Scenario:
                     "burners.schedule",
                     f"expected burns within the {self.simulation.duration:g}-s horizon, got one ending at {burn.end:g} s",
                 )
+
+    def _check_bounds(self) -> None:
+        """The wind up to the ceiling, the distortion's volume loss at the largest slip, the envelope at or above ambient."""
         # Never balloon, thermal or ground here: simulate_many's points that change only those skip
         # these checks (studies/points.py); the bounds that read them are check_physical_bounds.
         launch, site, distortion = self.launch, self.site, self.distortion

@@ -43,7 +43,7 @@ from ..simulate import simulate
 from .execute import available_cpus
 from .keys import KeyKind, resolve_key
 from .keys import check_overrides
-from .points import Points, View, parameter_matrix, recomputed_entries
+from .points import Points, View, column_rule, parameter_matrix, recomputed_entries
 from .results import flatten
 
 __all__ = ["simulate_many", "BATCH_COLUMNS"]
@@ -268,25 +268,30 @@ class _Plan:
         self.recomputed = recomputed_entries(self.free, base, changed)
         self.zeros = tuple(j for j in range(self.base_p.size) if self.base_p[j] == 0.0 and j not in self.recomputed)
 
-    def release(self, points: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Parameter vectors, release states, whether held on the ground, never-exceed limits: one row a point."""
-        base, free, changed = self.base, self.free, self.changed
-        p = parameter_matrix(free, self.base_p, self.recomputed, points)
-        launches = [point.launch for point in points] if "launch" in changed else None
-        x0 = _initial_states(free, base.launch, launches, p)
-        release_control = np.full((free.n_controls, len(points)), self.release_control)
-        accel = evaluate(_mapped_rhs(free, len(points)), x0.T, release_control, p.T)[0][free.state_index("vz")]
+    def release(self, points: list, values: View) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Parameter vectors, release states, whether held on the ground, never-exceed limits: one row a point.
+
+        ``values``: the same points as one view of arrays (:meth:`Points.columns`): the rules run once on it.
+        """
+        base, free, changed, count = self.base, self.free, self.changed, len(points)
+        p = parameter_matrix(free, self.base_p, self.recomputed, points, values)
+        x0 = _initial_states(free, values.launch if "launch" in changed else base.launch, p)
+        release_control = np.full((free.n_controls, count), self.release_control)
+        accel = evaluate(_mapped_rhs(free, count), x0.T, release_control, p.T)[0][free.state_index("vz")]
         on_ground = (x0[:, free.state_index("z")] <= 0.0) & (x0[:, free.state_index("vz")] <= 0.0)
-        limits = (np.array([point.thermal.never_exceed_temperature for point in points]) if "thermal" in changed
-                  else np.full(len(points), base.thermal.never_exceed_temperature))
+        limits = (column_rule(_never_exceed, points, values) if "thermal" in changed
+                  else np.full(count, base.thermal.never_exceed_temperature))
         return p, x0, on_ground & (accel <= 0.0), limits
 
-    def prepare(self, points: Mapping[int, Any], columns: dict) -> list[_Work]:
-        """Release quantities of the valid points; the ones held on the ground recorded; the rest as work."""
+    def prepare(self, points: Mapping[int, Any], columns: dict, values: Any = None) -> list[_Work]:
+        """Release quantities of the valid points; the ones held on the ground recorded; the rest as work.
+
+        ``values(indices)``: those points as one view of arrays (:meth:`Points.columns`).
+        """
         if not points:
             return []
         indices = np.array(sorted(points), dtype=int)
-        p, x0, held, limits = self.release([points[i] for i in indices])
+        p, x0, held, limits = self.release([points[i] for i in indices], values(indices))
         ground = self.continues | (held & self.burner_heats)
         still_all = held & (not self.burner_heats)
         works = []
@@ -357,11 +362,13 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
     the other.
     """
     count = len(rows)
+    table = np.array(rows, dtype=float).reshape(count, len(points.fields))
+    values = lambda indices: points.columns(table[indices])  # noqa: E731
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="launchopt-batch") if PIPELINED else None
     try:
         pending: collections.deque = collections.deque()
         for start in range(0, count, batch_size):
-            for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns):
+            for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values):
                 grid, packs = plan.grid(work)
                 pending.append((work, _submit(pool, _integrate, grid, packs, work.x0, plan.controls, work.p, plan.h)))
             while len(pending) > 1:  # one batch stays in flight while the next is prepared
@@ -375,20 +382,21 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
             pool.shutdown(wait=True, cancel_futures=True)  # after an error: drop what is queued, wait for the one running
 
 
-def _initial_states(model, launch, launches: list | None, p: np.ndarray) -> np.ndarray:
+def _never_exceed(point) -> float:
+    return point.thermal.never_exceed_temperature
+
+
+def _initial_states(model, launch, p: np.ndarray) -> np.ndarray:
     """``model.scenario_initial_state`` of every point, the wind at release from one mapped call.
 
-    ``launches``: each point's launch section, or None when all are ``launch``.
+    ``launch``: the points' launch section, its fields numbers or arrays (one entry a point).
     """
     count = p.shape[0]
     probe = np.zeros((count, model.n_states))
-    probe[:, model.state_index("z")] = [s.height for s in launches] if launches is not None else launch.height
+    probe[:, model.state_index("z")] = launch.height
     probe[:, model.state_index("Tg")] = 373.15  # as Model.wind_speed: w does not depend on it
     (outputs,) = evaluate(_mapped_outputs(model, count), probe.T, np.zeros((model.n_controls, count)), p.T)
-    wind = outputs[model.output_names.index("wind_speed")]
-    if launches is None:
-        return model.initial_state(launch, wind)
-    return np.array([model.initial_state(s, float(w)) for s, w in zip(launches, wind)])
+    return model.initial_state(launch, outputs[model.output_names.index("wind_speed")])
 
 
 @functools.lru_cache(maxsize=32)

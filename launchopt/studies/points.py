@@ -2,13 +2,15 @@
 
 A point of :func:`launchopt.simulate_many` differs from the base scenario in a
 few sections. :class:`Points` builds only those sections (each with its
-dataclass's checks) and runs Scenario's own cross-section checks on a
-:class:`View` of the base with them, only when those checks read one of the
-changed sections (found by running them on the base through a recording
-view, :func:`reads`). :func:`parameter_matrix` recomputes only the parameter
-entries whose rules (:attr:`launchopt.model.Model.parameter_rules`) read a
-changed section. No rule is restated here: the checks and rules that run are
-the scenario's and the model's own.
+dataclass's checks) and runs those of Scenario's own cross-section checks
+(:attr:`Scenario.CHECKS <launchopt.params.Scenario>`) that read one of the
+changed sections (found by running each on the base through a recording
+view, :func:`reads`). The point is then a :class:`View` of the base with its
+sections. :func:`parameter_matrix` recomputes only the parameter entries
+whose rules (:attr:`launchopt.model.Model.parameter_rules`) read a changed
+section, each once on all the points' values as arrays where the rule takes
+them (:func:`column_rule`, :meth:`Points.columns`). No rule is restated
+here: the checks and rules that run are the scenario's and the model's own.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from ..params import Scenario
 
-__all__ = ["View", "Points", "reads", "scenario_with", "recomputed_entries", "parameter_matrix"]
+__all__ = ["View", "Points", "reads", "scenario_with", "recomputed_entries", "parameter_matrix", "column_rule"]
 
 
 class View:
@@ -74,10 +76,13 @@ class Points:
     """Each point's changed sections, validated by the dataclasses' own checks and by Scenario's.
 
     A point builds only its changed sections (``balloon`` for C_L, C_Dx and
-    C_vm), then runs Scenario's own cross-section checks on a view of the
-    base with those sections, and only when the checks read one of them
-    (they read neither balloon nor thermal nor ground). Why a view and not a
-    Scenario built with ``dataclasses.replace``: BENCHMARKS.md.
+    C_vm), then runs those of Scenario's own cross-section checks that read
+    one of them (none reads balloon, thermal or ground; for wind and launch,
+    ``_check_bounds``), on the point as a Scenario whose fields are set
+    without ``__init__`` (a third cheaper than on the view, BENCHMARKS.md).
+    The checks it skips read no changed section, so they pass as on the
+    base. Why a view and not a Scenario built with ``dataclasses.replace``:
+    BENCHMARKS.md.
     """
 
     def __init__(self, base: Scenario, keys):
@@ -86,8 +91,8 @@ class Points:
         self.sections = sorted({section for section, _ in self.fields})
         self.section_fields = {section: _init_fields(getattr(base, section)) for section in self.sections}
         self.scenario_fields = _init_fields(base)
-        self.check = type(base).__post_init__
-        self.checked = bool(reads(self.check, base) & set(self.sections))
+        cls = type(base)
+        self.checks = tuple(check for check in (getattr(cls, name) for name in cls.CHECKS) if reads(check, base) & set(self.sections))
 
     def point(self, values) -> View:
         """The point as a view of the base; raises ParameterError for an invalid one."""
@@ -95,10 +100,31 @@ class Points:
         for (section, name), value in zip(self.fields, values):
             changes[section][name] = value
         parts = {section: type(getattr(self.base, section))(**fields) for section, fields in changes.items()}
-        view = View(self.base, parts)
-        if self.checked:
-            self.check(view)
-        return view
+        if self.checks:  # on the point as a Scenario, its fields set without __init__ (whose checks are these and the skipped ones)
+            scenario = object.__new__(type(self.base))
+            scenario.__dict__.update(self.scenario_fields)
+            scenario.__dict__.update(parts)
+            for check in self.checks:
+                check(scenario)
+        return View(self.base, parts)
+
+    def columns(self, values: np.ndarray) -> View:
+        """Many points at once as one view: each changed field an array (an entry a point), the rest the base's.
+
+        ``values`` is points x keys. For the vectorised rules of
+        :func:`parameter_matrix` and the release states; not checked (each
+        point is, by :meth:`point`), and each changed section is its class
+        without its ``__init__`` (whose checks take numbers, not arrays).
+        """
+        changes = {section: dict(self.section_fields[section]) for section in self.sections}
+        for k, (section, name) in enumerate(self.fields):
+            changes[section][name] = np.asarray(values[:, k], dtype=float)
+        parts = {}
+        for section, fields in changes.items():
+            parts[section] = part = object.__new__(type(getattr(self.base, section)))
+            for name, value in fields.items():
+                object.__setattr__(part, name, value)
+        return View(self.base, parts)
 
     def scenario(self, view: View) -> Scenario:
         """The point as a Scenario (built and validated as any)."""
@@ -120,11 +146,40 @@ def recomputed_entries(model, base: Scenario, changed: set[str]) -> tuple[int, .
     return tuple(j for j, rule in enumerate(model.parameter_rules) if reads(rule, base) & changed)
 
 
-def parameter_matrix(model, base_p: np.ndarray, recomputed: tuple[int, ...], points: list) -> np.ndarray:
+def parameter_matrix(model, base_p: np.ndarray, recomputed: tuple[int, ...], points: list, columns: View | None = None) -> np.ndarray:
     """Every point's parameter vector (points x n_parameters): ``base_p`` with the
-    ``recomputed`` entries computed per point by their rules (as ``model.parameters``)."""
+    ``recomputed`` entries computed by their rules (as ``model.parameters``).
+
+    With ``columns`` (:meth:`Points.columns` of the same points) each rule
+    runs once on the columns (:func:`column_rule`), else point by point.
+    """
     p = np.tile(base_p, (len(points), 1))
     rules = model.parameter_rules
     for j in recomputed:
-        p[:, j] = [rules[j](point) for point in points]
+        p[:, j] = column_rule(rules[j], points, columns)
     return p
+
+
+def column_rule(rule, points: list, columns: View | None) -> np.ndarray:
+    """``[rule(point) for point in points]``, computed once on ``columns`` where the rule takes arrays.
+
+    The rule's own arithmetic on arrays (numpy's IEEE operations, as on
+    numbers). It is taken only if it gives one value or one per point and
+    equals the rule run on the first and the last point; a rule that does not
+    take arrays (a branch, ``math``, ``float()``) runs point by point.
+    """
+    if columns is not None and points:
+        try:
+            with np.errstate(all="ignore"):
+                value = np.asarray(rule(columns), dtype=float)
+        except (TypeError, ValueError, AttributeError, ArithmeticError):
+            value = None
+        if value is not None and value.shape in ((), (len(points),)):
+            value = np.broadcast_to(value, (len(points),))
+            if all(_same(float(value[k]), float(rule(points[k]))) for k in {0, len(points) - 1}):
+                return value
+    return np.array([rule(point) for point in points], dtype=float)
+
+
+def _same(a: float, b: float) -> bool:
+    return a == b or (a != a and b != b)
