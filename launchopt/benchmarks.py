@@ -37,7 +37,7 @@ from launchopt.output import atomic_write_text
 from launchopt.params import Method
 from launchopt.simulate import integrate, interpreted_grid
 
-__all__ = ["main", "interleaved_medians", "numpy_peer_rhs"]
+__all__ = ["main", "interleaved_medians", "numpy_peer_rhs", "lean_peer"]
 
 ROOT = Path(__file__).resolve().parents[1]  # the source tree (problems/ beside launchopt/)
 PROBLEMS = ROOT / "problems"
@@ -263,14 +263,14 @@ def _monte_carlo_peer(stop, draws: dict, count: int):
     return run, finals
 
 
-def _first_compile_seconds(stop, draws: dict) -> float:
+def _first_compile_seconds(stop, draws: dict, method: Method = Method.RK4) -> float:
     """The one-time cost a first run pays: compiling the grid simulate_many uses, into an empty cache. [s]"""
     from launchopt.studies.batch import PACK, _Plan, _sample_grid
 
     with tempfile.TemporaryDirectory() as cache, _environment("LAUNCHOPT_CACHE", cache):
         start = time.perf_counter()
-        zeros = _Plan(stop, {key.split(".")[0] for key in draws}, Method.RK4, True, 1).zeros  # the grid simulate_many compiles
-        _sample_grid.__wrapped__(model_options(stop), Method.RK4, stop.simulation.n_steps, True, zeros, PACK)
+        zeros = _Plan(stop, {key.split(".")[0] for key in draws}, method, True, 1).zeros  # the grid simulate_many compiles
+        _sample_grid.__wrapped__(model_options(stop), method, stop.simulation.n_steps, True, zeros, PACK)
         return time.perf_counter() - start
 
 
@@ -301,6 +301,159 @@ def _monte_carlo_agreement(out: dict, peer_finals: np.ndarray, peer_subset: int)
         "max_relative_difference_compiled_vs_interpreted": float(np.max(np.abs(finals_of["default"] - finals_of["interpreted"]) / scale)),
         "max_relative_final_state_difference": float(relative.max()) if relative.size else float("nan"),
         "points_compared_with_peer": int((~contact).sum()),
+    }
+
+
+#: The lean peer's tolerances, those of issue 17's independent measurement (a user's script).
+LEAN_RTOL = LEAN_ATOL = 1e-8
+#: The wind x release-temperature batch: wind speeds [m/s] and the release temperature's offset from the base's [K].
+LEAN_WINDS, LEAN_TEMPERATURE_OFFSETS = (4.0, 8.0), (-10.0, 10.0)
+
+
+def lean_peer(scenario):
+    """The lean SciPy peer: ``flight(wind, envelope_temperature, C_L, C_Dx, C_vm) -> (t_end, x_end, touched)``.
+
+    A launch as a user's script flies it (issue 17): ``solve_ivp`` RK45 at
+    rtol = atol = 1e-8 on the paper's Eqs. (1)-(4) with frozen T_g and a
+    uniform wind (the equations of :func:`numpy_peer_rhs`), the constants
+    computed with ``math`` from plain floats and the right-hand side on the
+    state as Python floats, with a terminal event where the basket comes
+    down to the ground: the end of a flight with ``after_contact: stop``, as
+    ours; a balloon that cannot lift off ends at release. The rest of the
+    scenario (site, volume, diameter, C_Dz, inert mass, release) is the
+    base's. [SI]
+    """
+    from scipy.integrate import solve_ivp
+
+    b, site, launch = scenario.balloon, scenario.site, scenario.launch
+    pressure, gas, ambient, gravity = float(site.pressure), float(site.gas_constant), float(site.temperature), float(site.gravity)
+    volume, inert, cdz = float(b.envelope_volume), float(b.inert_mass), float(b.drag_coefficient_vertical)
+    area = math.pi * float(b.envelope_diameter) ** 2 / 4.0
+    duration, z0, vz0, vx0 = float(scenario.simulation.duration), float(launch.height), float(launch.vertical_speed), float(launch.ground_speed)
+
+    def ground(t, y):
+        return y[2]
+
+    ground.terminal, ground.direction = True, -1.0
+
+    def flight(wind: float, envelope_temperature: float, lift: float, drag: float, virtual: float):
+        rho_a = pressure / (gas * ambient)
+        rho_g = pressure / (gas * envelope_temperature)
+        mass = rho_g * volume + virtual * rho_a * volume + inert
+        half = 0.5 * rho_a * area / mass
+        kx, kz, n = half * drag, half * cdz, half * lift
+        static = gravity * (volume * (rho_a - rho_g) - inert) / mass
+
+        def rhs(t, y):
+            _, u, _, vz = y.tolist()
+            return [wind - u, -kx * u * abs(u), vz, static + n * u * u - kz * abs(vz) * vz]
+
+        solution = solve_ivp(rhs, (0.0, duration), [0.0, wind - vx0, z0, vz0], method="RK45", rtol=LEAN_RTOL, atol=LEAN_ATOL, events=ground)
+        return float(solution.t[-1]), float(solution.y[0, -1]), bool(solution.t_events[0].size)
+
+    return flight
+
+
+def _lean_draws(scenario, kind: str, samples: int, seed: int) -> dict[str, np.ndarray]:
+    """``wind_temperature``: wind speed uniform in :data:`LEAN_WINDS`, release temperature the base's plus a
+    uniform offset in :data:`LEAN_TEMPERATURE_OFFSETS`; ``coefficients``: :func:`_monte_carlo_draws`."""
+    if kind == "coefficients":
+        return _monte_carlo_draws(scenario.balloon, samples, seed)
+    rng = np.random.default_rng(seed)
+    return {"wind.speed": rng.uniform(*LEAN_WINDS, samples),
+            "launch.envelope_temperature": scenario.launch.envelope_temperature + rng.uniform(*LEAN_TEMPERATURE_OFFSETS, samples)}
+
+
+def _lean_inputs(scenario, draws: dict, count: int) -> list[tuple[float, ...]]:
+    """The lean peer's arguments for the first ``count`` draws, as plain floats (a user's lists of numbers)."""
+    b = scenario.balloon
+    base = {"wind.speed": scenario.wind.speed, "launch.envelope_temperature": scenario.launch.envelope_temperature,
+            "balloon.lift_coefficient": b.lift_coefficient, "balloon.drag_coefficient_lateral": b.drag_coefficient_lateral,
+            "balloon.virtual_mass_coefficient": b.virtual_mass_coefficient}
+    columns = [np.asarray(draws[key], dtype=float)[:count].tolist() if key in draws else [float(value)] * count for key, value in base.items()]
+    return list(zip(*columns))
+
+
+def interleaved_times(functions: dict, rounds: int) -> dict[str, list[float]]:
+    """Every round's wall time of each function, called in turn (after one warm-up call each), as :func:`interleaved_medians`. [s]"""
+    for function in functions.values():
+        function()
+    times: dict[str, list[float]] = {name: [] for name in functions}
+    for _ in range(rounds):
+        for name, function in functions.items():
+            start = time.perf_counter()
+            function()
+            times[name].append(time.perf_counter() - start)
+    return times
+
+
+def bench_monte_carlo_lean(scenario, kind: str, samples: int, peer_subset: int, rounds: int, seed: int = 1, coarse_step: float = 0.2) -> dict:
+    """simulate_many against the lean SciPy peer (:func:`lean_peer`) timed on a subset and scaled, in alternation.
+
+    ``kind``: ``wind_temperature`` (issue 17's batch of wind speeds and
+    release temperatures) or ``coefficients`` (C_L, C_Dx, C_vm +-20 %, the
+    draws of :func:`bench_monte_carlo`). Ours, as a user calls it, on the
+    base with ``after_contact: stop``: ``simulate_many(..., method="rk4")``
+    at the scenario's step (case U: 0.1 s), and RK2 at ``coarse_step`` (the
+    paper's "indistinguishable"; its error against cvodes is tested in
+    tests/test_batch_lean.py and measured here against the peer). Timed on
+    the second and later calls (compiled and cached); the first call in this
+    process and compiling into an empty cache are reported apart. Ratios:
+    the peer's time scaled to ``samples`` over ours, round by round; the
+    median and the range of the rounds.
+    """
+    import dataclasses
+
+    from launchopt.studies.batch import _use_jit, default_threads
+    from launchopt.studies.execute import available_cpus
+
+    stop = dataclasses.replace(scenario, ground=dataclasses.replace(scenario.ground, after_contact=launchopt.params.AfterContact.STOP))
+    coarse = dataclasses.replace(stop, simulation=dataclasses.replace(stop.simulation, step=coarse_step))
+    draws = _lean_draws(stop, kind, samples, seed)
+    flight, inputs = lean_peer(stop), _lean_inputs(stop, draws, peer_subset)
+    finals: list = []
+    compiles = _use_jit(None, samples)
+    compile_s = {name: _first_compile_seconds(s, draws, m) if compiles else None for name, s, m in (("rk4", stop, Method.RK4), ("rk2", coarse, Method.RK2))}
+    out: dict = {}
+    runs = {"rk4": lambda: out.__setitem__("rk4", launchopt.simulate_many(stop, draws, method="rk4")),
+            "rk2": lambda: out.__setitem__("rk2", launchopt.simulate_many(coarse, draws, method="rk2"))}
+    first_s = {}
+    for name, run in runs.items():  # the first call in this process: maps built, the compiled grid loaded (cached on disk)
+        start = time.perf_counter()
+        run()
+        first_s[name] = time.perf_counter() - start
+    times = interleaved_times({"peer": lambda: finals.__setitem__(slice(None), [flight(*point) for point in inputs]), **runs}, rounds)
+    peer_scaled = [t * samples / peer_subset for t in times["peer"]]
+    result = {
+        "kind": kind, "samples": samples, "peer_subset": peer_subset, "rounds": rounds, "seed": seed,
+        "draws": ({"wind.speed_m_s": list(LEAN_WINDS), "launch.envelope_temperature_offset_K": list(LEAN_TEMPERATURE_OFFSETS)}
+                  if kind == "wind_temperature" else "C_L, C_Dx, C_vm x U(0.8, 1.2)"),
+        "peer": f"solve_ivp RK45 rtol {LEAN_RTOL:g} atol {LEAN_ATOL:g}, right-hand side on plain floats, terminal ground event",
+        "peer_s_scaled": statistics.median(peer_scaled), "peer_us_per_launch": 1e6 * statistics.median(times["peer"]) / peer_subset,
+        "compiled": compiles, "cpus": available_cpus(), "compiled_threads": default_threads() if compiles else 1,
+        "coarse_step_s": coarse_step, "step_s": stop.simulation.step,
+        "statuses": {str(k): int(v) for k, v in zip(*np.unique(out["rk4"]["status"], return_counts=True))},
+    }
+    for name in runs:
+        ratios = [p / t for p, t in zip(peer_scaled, times[name])]
+        result.update({
+            f"{name}_s": statistics.median(times[name]), f"{name}_us_per_launch": 1e6 * statistics.median(times[name]) / samples,
+            f"{name}_first_call_s": first_s[name], f"{name}_compile_s": compile_s[name],
+            f"speedup_{name}": statistics.median(ratios), f"speedup_{name}_range": [min(ratios), max(ratios)],
+            **{f"{name}_{key}": value for key, value in _lean_agreement(out[name], finals, peer_subset).items()},
+        })
+    result["goal"] = ">= 50x the lean peer (wind x release temperature, 2,000 launches; and 10,000 coefficient draws)"
+    return result
+
+
+def _lean_agreement(columns: dict, finals: list, count: int) -> dict:
+    """Ours against the lean peer on its points: same touchdowns, largest differences of the flight's end (touchdown or horizon)."""
+    t_end, x_end, touched = (np.array(v) for v in zip(*finals))
+    ours_touched = columns["event_ground_contact"][:count] | (columns["status"][:count] == "no_liftoff")
+    return {
+        "same_touchdowns": int((ours_touched == touched).sum()), "compared": count,
+        "max_end_time_difference_s": float(np.max(np.abs(columns["final_time_s"][:count] - t_end))),
+        "max_end_distance_difference_m": float(np.max(np.abs(columns["final_distance_m"][:count] - x_end))),
     }
 
 
@@ -714,6 +867,8 @@ def _run_benchmarks(problems: Path, quick: bool) -> dict:
     results["horizon_growth"] = bench_horizon_growth(scenario, [15, 30] if quick else [15, 30, 60, 120, 240])
     results["ocp_growth"] = bench_ocp_growth(scenario, [20] if quick else [50, 100, 200, 400])
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
+    results["monte_carlo_lean"] = bench_monte_carlo_lean(scenario, "wind_temperature", *((200, 10, 1) if quick else (2000, 200, 5)))
+    results["monte_carlo_lean_coefficients"] = bench_monte_carlo_lean(scenario, "coefficients", *((200, 10, 1) if quick else (10000, 200, 3)))
     results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20, 1 if quick else 3)
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
     results["envelope_study"] = bench_envelope_study(problems, *((2, 2, 2, 1) if quick else (20, 10, 20, 3)))
@@ -744,6 +899,8 @@ def print_table(results: dict) -> None:
     print(row.format("  same, interpreted (jit=False), grid on one thread", s(mc["ours_interpreted_s"]), peer, f"{mc['speedup_interpreted']:.1f}x",
                      f"compiled vs interpreted {mc['max_relative_difference_compiled_vs_interpreted']:.0e} rel."))
     print(f"  {mc['note']}; max relative final-state difference from the peer {mc['max_relative_final_state_difference']:.1e}")
+    _print_lean(results["monte_carlo_lean"], row)
+    _print_lean(results["monte_carlo_lean_coefficients"], row)
     mf = results["min_fuel"]
     print(row.format(f"min_fuel, {mf['intervals']} intervals (built solver reused)", s(mf["ours_s"]), s(mf["peer_s"]), f"{mf['speedup']:.1f}x", mf["goal"]))
     print(row.format("  same, first call (NLP build included)", s(mf["ours_first_call_s"]), s(mf["peer_s"]), f"{mf['speedup_first_call']:.1f}x", ""))
@@ -754,6 +911,25 @@ def print_table(results: dict) -> None:
                      f"{st['parallel_ms_per_point']:.0f} ms/pt", f"{st['serial_ms_per_point']:.0f} ms/pt", f"{st['speedup']:.2f}x", st["goal"]))
     print(f"  {st['note']}")
     _print_envelope(results["envelope_study"], row)
+
+
+def _print_lean(lean: dict, row: str) -> None:
+    what = "wind x release temperature" if lean["kind"] == "wind_temperature" else "C_L, C_Dx, C_vm"
+    how = f"compiled, {lean['compiled_threads']} grid thread(s), {lean['cpus']} CPUs" if lean["compiled"] else "interpreted"
+    peer = f"{lean['peer_s_scaled']:.2f} s"
+    span = lambda name: "{:.1f}-{:.1f}x".format(*lean[f"speedup_{name}_range"])  # noqa: E731
+    print(row.format(f"Monte Carlo vs lean peer, {lean['samples']} launches, {what}, RK4 {lean['step_s']:g} s ({how})",
+                     f"{lean['rk4_s']:.3f} s", peer, f"{lean['speedup_rk4']:.1f}x", lean["goal"]))
+    print(row.format(f"  same, RK2 at {lean['coarse_step_s']:g} s", f"{lean['rk2_s']:.3f} s", peer, f"{lean['speedup_rk2']:.1f}x", ""))
+    print(f"  per launch: ours {lean['rk4_us_per_launch']:.1f} us (RK4), {lean['rk2_us_per_launch']:.1f} us (RK2 {lean['coarse_step_s']:g} s); "
+          f"peer {lean['peer_us_per_launch']:.0f} us ({lean['peer']}; {lean['peer_subset']} points timed, scaled); "
+          f"ratio ranges over {lean['rounds']} alternating rounds: RK4 {span('rk4')}, RK2 {span('rk2')}")
+    first = lambda name: f"{lean[f'{name}_first_call_s']:.2f} s" + (f" (compiling into an empty cache {lean[f'{name}_compile_s']:.2f} s)"  # noqa: E731
+                                                                    if lean[f"{name}_compile_s"] is not None else "")
+    print(f"  first call in this process: RK4 {first('rk4')}, RK2 {first('rk2')}; statuses {lean['statuses']}")
+    for name in ("rk4", "rk2"):
+        print(f"  {name} vs peer on its {lean[f'{name}_compared']} points: same touchdown {lean[f'{name}_same_touchdowns']}, "
+              f"flight end max |dt| {lean[f'{name}_max_end_time_difference_s']:.1e} s, |dx| {lean[f'{name}_max_end_distance_difference_m']:.1e} m")
 
 
 def _print_envelope(env: dict, row: str) -> None:

@@ -261,6 +261,8 @@ class _Plan:
         self.stops = not self.continues
         self.burner_heats = base.thermal.model is ThermalModel.OPEN_ENVELOPE and any(b.burners for b in base.burners.schedule)
         self.free = build_model(model_options(base))
+        self.models = {uses_ground: (options, build_model(options)) for uses_ground in (False, True)
+                       for options in [model_options(base, ground=uses_ground)]}  # without and with the ground model
         # Parameters 0 in the base whose rules read no changed section are 0 at every point (case U:
         # the distortion coefficients, the unused heat-loss and burner entries, the wind's height offset):
         # folded into the grid as constants: the same result (tests/test_compiled.py).
@@ -298,8 +300,9 @@ class _Plan:
         for uses_ground in (False, True):
             group = (ground == uses_ground) & ~still_all
             still = (ground == uses_ground) & still_all
-            options = model_options(self.base, ground=uses_ground)
-            model = build_model(options)
+            options, model = self.models[uses_ground]
+            if not (group | still).any():
+                continue
             _release_outputs(model, columns, indices[group | still], x0[group | still], self.controls[:, 0], p[group | still])
             if still.any():  # no lift-off: the summary of the one sample at release
                 _store_rows(columns, indices[still], {"status": "no_liftoff", "success": True, "lifted_off": False,

@@ -93,13 +93,18 @@ class Points:
         self.scenario_fields = _init_fields(base)
         cls = type(base)
         self.checks = tuple(check for check in (getattr(cls, name) for name in cls.CHECKS) if reads(check, base) & set(self.sections))
+        # per changed section: its class, the base's fields, and (position in a point's values, field name) of its changed fields
+        self._sections = [(section, type(getattr(base, section)), self.section_fields[section],
+                           [(k, name) for k, (s, name) in enumerate(self.fields) if s == section]) for section in self.sections]
 
     def point(self, values) -> View:
         """The point as a view of the base; raises ParameterError for an invalid one."""
-        changes = {section: dict(self.section_fields[section]) for section in self.sections}
-        for (section, name), value in zip(self.fields, values):
-            changes[section][name] = value
-        parts = {section: type(getattr(self.base, section))(**fields) for section, fields in changes.items()}
+        parts = {}
+        for section, cls, base_fields, changed in self._sections:
+            fields = base_fields.copy()
+            for k, name in changed:
+                fields[name] = values[k]
+            parts[section] = cls(**fields)
         if self.checks:  # on the point as a Scenario, its fields set without __init__ (whose checks are these and the skipped ones)
             scenario = object.__new__(type(self.base))
             scenario.__dict__.update(self.scenario_fields)
