@@ -394,9 +394,10 @@ def bench_monte_carlo_lean(scenario, kind: str, samples: int, peer_subset: int, 
     release temperatures) or ``coefficients`` (C_L, C_Dx, C_vm +-20 %, the
     draws of :func:`bench_monte_carlo`). Ours, as a user calls it, on the
     base with ``after_contact: stop``: ``simulate_many(..., method="rk4")``
-    at the scenario's step (case U: 0.1 s), and RK2 at ``coarse_step`` (the
-    paper's "indistinguishable"; its error against cvodes is tested in
-    tests/test_batch_lean.py and measured here against the peer). Timed on
+    at the scenario's step (case U: 0.1 s), and RK4 and RK2 at ``coarse_step``
+    (the paper finds RK2 at 0.2 s "indistinguishable"; their errors against
+    cvodes are tested in tests/test_batch_lean.py and measured here against
+    the peer). Timed on
     the second and later calls (compiled and cached); the first call in this
     process and compiling into an empty cache are reported apart. Ratios:
     the peer's time scaled to ``samples`` over ours, round by round; the
@@ -413,10 +414,11 @@ def bench_monte_carlo_lean(scenario, kind: str, samples: int, peer_subset: int, 
     flight, inputs = lean_peer(stop), _lean_inputs(stop, draws, peer_subset)
     finals: list = []
     compiles = _use_jit(None, samples)
-    compile_s = {name: _first_compile_seconds(s, draws, m) if compiles else None for name, s, m in (("rk4", stop, Method.RK4), ("rk2", coarse, Method.RK2))}
+    setups = {"rk4": (stop, Method.RK4), "rk4_coarse": (coarse, Method.RK4), "rk2_coarse": (coarse, Method.RK2)}
+    compile_s = {name: _first_compile_seconds(s, draws, m) if compiles else None for name, (s, m) in setups.items()}
     out: dict = {}
-    runs = {"rk4": lambda: out.__setitem__("rk4", launchopt.simulate_many(stop, draws, method="rk4")),
-            "rk2": lambda: out.__setitem__("rk2", launchopt.simulate_many(coarse, draws, method="rk2"))}
+    runs = {name: (lambda name=name, s=s, m=m: out.__setitem__(name, launchopt.simulate_many(s, draws, method=m.value)))
+            for name, (s, m) in setups.items()}
     first_s = {}
     for name, run in runs.items():  # the first call in this process: maps built, the compiled grid loaded (cached on disk)
         start = time.perf_counter()
@@ -920,14 +922,17 @@ def _print_lean(lean: dict, row: str) -> None:
     span = lambda name: "{:.1f}-{:.1f}x".format(*lean[f"speedup_{name}_range"])  # noqa: E731
     print(row.format(f"Monte Carlo vs lean peer, {lean['samples']} launches, {what}, RK4 {lean['step_s']:g} s ({how})",
                      f"{lean['rk4_s']:.3f} s", peer, f"{lean['speedup_rk4']:.1f}x", lean["goal"]))
-    print(row.format(f"  same, RK2 at {lean['coarse_step_s']:g} s", f"{lean['rk2_s']:.3f} s", peer, f"{lean['speedup_rk2']:.1f}x", ""))
-    print(f"  per launch: ours {lean['rk4_us_per_launch']:.1f} us (RK4), {lean['rk2_us_per_launch']:.1f} us (RK2 {lean['coarse_step_s']:g} s); "
-          f"peer {lean['peer_us_per_launch']:.0f} us ({lean['peer']}; {lean['peer_subset']} points timed, scaled); "
-          f"ratio ranges over {lean['rounds']} alternating rounds: RK4 {span('rk4')}, RK2 {span('rk2')}")
+    coarse = f"{lean['coarse_step_s']:g} s"
+    for name, label in (("rk4_coarse", f"RK4 at {coarse}"), ("rk2_coarse", f"RK2 at {coarse}")):
+        print(row.format(f"  same, {label}", f"{lean[f'{name}_s']:.3f} s", peer, f"{lean[f'speedup_{name}']:.1f}x", ""))
+    print(f"  per launch: ours {lean['rk4_us_per_launch']:.1f} us (RK4 {lean['step_s']:g} s), {lean['rk4_coarse_us_per_launch']:.1f} us "
+          f"(RK4 {coarse}), {lean['rk2_coarse_us_per_launch']:.1f} us (RK2 {coarse}); peer {lean['peer_us_per_launch']:.0f} us "
+          f"({lean['peer']}; {lean['peer_subset']} points timed, scaled); ratio ranges over {lean['rounds']} alternating rounds: "
+          f"{span('rk4')}, {span('rk4_coarse')}, {span('rk2_coarse')}")
     first = lambda name: f"{lean[f'{name}_first_call_s']:.2f} s" + (f" (compiling into an empty cache {lean[f'{name}_compile_s']:.2f} s)"  # noqa: E731
                                                                     if lean[f"{name}_compile_s"] is not None else "")
-    print(f"  first call in this process: RK4 {first('rk4')}, RK2 {first('rk2')}; statuses {lean['statuses']}")
-    for name in ("rk4", "rk2"):
+    print(f"  first call in this process: {first('rk4')}, {first('rk4_coarse')}, {first('rk2_coarse')}; statuses {lean['statuses']}")
+    for name in ("rk4", "rk4_coarse", "rk2_coarse"):
         print(f"  {name} vs peer on its {lean[f'{name}_compared']} points: same touchdown {lean[f'{name}_same_touchdowns']}, "
               f"flight end max |dt| {lean[f'{name}_max_end_time_difference_s']:.1e} s, |dx| {lean[f'{name}_max_end_distance_difference_m']:.1e} m")
 
