@@ -24,6 +24,7 @@ import concurrent.futures
 import dataclasses
 import functools
 import math
+import time
 from typing import Any, Mapping
 
 import casadi as ca
@@ -327,9 +328,13 @@ class _Plan:
         damping = work.p[:, work.model.parameter_index("ground_damping_ratio")]
         return ground_substeps(work.options, self.method, self.h, [_GroundModes(f, z) for f, z in zip(frequency, damping)])
 
+    def stepper(self, work: _Work) -> ca.Function:
+        """The contact search's step for the work's points (built, and compiled, here)."""
+        return _stepper(work.options, self.method, self.jit, self.substeps(work))
+
     def finish(self, work: _Work, states: np.ndarray, columns: dict) -> None:
         """Contacts and summary columns of the work's integrated points (``states`` as :func:`integrate_packs` gives them)."""
-        _finish_group(self, work, states, _stepper(work.options, self.method, self.jit, self.substeps(work)), columns)
+        _finish_group(self, work, states, self.stepper(work), columns)
 
 
 @functools.lru_cache(maxsize=16)
@@ -342,6 +347,40 @@ def _stepper(options, method: Method, jit: bool, substeps: int = 1) -> ca.Functi
 def _integrate(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float) -> np.ndarray:
     """:func:`launchopt.integrate.integrate_packs` (what the pipeline's background thread runs)."""
     return integrate_packs(grid, packs, x0, controls, p, h, PACK)
+
+
+class _Balance:
+    """Thread times [s] of one simulate_many call's parts, to choose where each batch is summarised.
+
+    This thread builds, checks and prepares the batches (``prepare``); the
+    background thread integrates them (``grid``); the summaries (contacts,
+    columns: numpy, mostly without Python's lock) run in either
+    (``finish_here``, ``finish_there``). When the background's share, with
+    every summary, is the smaller (a cheap grid: RK2, a large step), the
+    next batch is summarised there, beside this thread's preparing of the
+    one after; else here. The columns are the same either way.
+    """
+
+    def __init__(self):
+        self.prepare = self.grid = self.finish_here = self.finish_there = 0.0
+
+    def summarise_there(self) -> bool:
+        return self.grid + self.finish_here + self.finish_there < self.prepare
+
+
+def _run_batch(plan: _Plan, work: _Work, grid: ca.Function, packs: int, stepper: ca.Function, columns: dict | None,
+               balance: _Balance) -> np.ndarray | None:
+    """The background thread's part of a batch: integrate it (numeric only: the grid and stepper are built
+    beforehand) and, given ``columns``, summarise it there too (then None); else return its states."""
+    start = time.thread_time()
+    states = _integrate(grid, packs, work.x0, plan.controls, work.p, plan.h)
+    balance.grid += time.thread_time() - start
+    if columns is None:
+        return states
+    start = time.thread_time()
+    _finish_group(plan, work, states, stepper, columns)
+    balance.finish_there += time.thread_time() - start
+    return None
 
 
 def _submit(pool, function, *args) -> concurrent.futures.Future:
@@ -359,27 +398,39 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
     The compiled grid runs without Python's lock, so a background thread
     integrates one batch (numeric evaluation only: its grid is built here
     first) while this thread builds and checks the points of the next and
-    summarises the one before (each batch's samples stay in cache while they
-    are summarised). Results do not depend on the overlap: each batch's
-    columns are its own. Without :data:`PIPELINED` the batches run one after
-    the other.
+    summarises the one before, or, when the grid is the cheaper side, the
+    background thread summarises it too (:class:`_Balance`). Results do not
+    depend on the overlap: each batch's columns are its own. Without
+    :data:`PIPELINED` the batches run one after the other.
     """
     count = len(rows)
     table = np.array(rows, dtype=float).reshape(count, len(points.fields))
     values = lambda indices: points.columns(table[indices])  # noqa: E731
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="launchopt-batch") if PIPELINED else None
+    balance = _Balance()
+
+    def collect(pending: collections.deque) -> None:
+        work, stepper, here, future = pending.popleft()
+        states = future.result()
+        if here:
+            start = time.thread_time()
+            _finish_group(plan, work, states, stepper, columns)
+            balance.finish_here += time.thread_time() - start
+
     try:
         pending: collections.deque = collections.deque()
         for start in range(0, count, batch_size):
-            for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values):
-                grid, packs = plan.grid(work)
-                pending.append((work, _submit(pool, _integrate, grid, packs, work.x0, plan.controls, work.p, plan.h)))
+            began = time.thread_time()
+            works = [(work, *plan.grid(work), plan.stepper(work))
+                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values)]
+            balance.prepare += time.thread_time() - began
+            for work, grid, packs, stepper in works:
+                here = pool is None or not balance.summarise_there()
+                pending.append((work, stepper, here, _submit(pool, _run_batch, plan, work, grid, packs, stepper, None if here else columns, balance)))
             while len(pending) > 1:  # one batch stays in flight while the next is prepared
-                work, future = pending.popleft()
-                plan.finish(work, future.result(), columns)
+                collect(pending)
         while pending:
-            work, future = pending.popleft()
-            plan.finish(work, future.result(), columns)
+            collect(pending)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)  # after an error: drop what is queued, wait for the one running
