@@ -7,7 +7,9 @@ points, ground contact located for every point that touches down at once
 :func:`launchopt.simulate`), and the columns from
 :func:`~launchopt.integrate.flight_summary` (that of ``Trajectory.summary``),
 under the flat-summary names of ``results.csv``. The points are built and
-checked by :mod:`launchopt.studies.points`.
+checked one by one by :mod:`launchopt.studies.points`; their parameter
+vectors, release states and summaries are computed once per batch on
+arrays.
 
 With RK4, ``simulate_many`` equals separate ``simulate(..., method="rk4")``
 calls (tests/test_studies_batch.py). From :data:`AUTO_JIT_POINTS` points on
