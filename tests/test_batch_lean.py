@@ -141,3 +141,22 @@ def test_a_point_runs_only_the_scenario_checks_that_read_its_sections(case_u):
     assert type(case_u).CHECKS == ("_check_name", "_check_plan", "_check_bounds")
     with pytest.raises(ParameterError, match="at or above ambient"):
         scenario_with(case_u, {"launch.envelope_temperature": 280.0})
+
+
+@pytest.mark.parametrize("there", [False, True])
+def test_summaries_in_either_thread_give_the_same_columns(case_u, monkeypatch, there):
+    # simulate_many summarises a batch in the background thread when that is the cheaper side
+    # (_Balance); forced either way, with batches of 3 over every outcome, the columns must be
+    # exactly those of one batch summarised in the calling thread.
+    from launchopt.studies import batch
+
+    scenario = _scenario(case_u, AfterContact.STOP)
+    overrides = {"wind.speed": WIND, "launch.envelope_temperature": TEMPERATURE}
+    whole = simulate_many(scenario, overrides, batch_size=len(WIND))
+    monkeypatch.setattr(batch._Balance, "summarise_there", lambda self: there)
+    parts = simulate_many(scenario, overrides, batch_size=3)
+    for name, column in whole.items():
+        if column.dtype.kind == "f":
+            np.testing.assert_array_equal(parts[name], column, err_msg=name)
+        else:
+            assert list(parts[name]) == list(column), name

@@ -177,7 +177,7 @@ def column_rule(rule, points: list, columns: View | None) -> np.ndarray:
         try:
             with np.errstate(all="ignore"):
                 value = np.asarray(rule(columns), dtype=float)
-        except (TypeError, ValueError, AttributeError, ArithmeticError):
+        except Exception:  # noqa: BLE001 - any failure on arrays: the rule runs point by point, where its errors are reported
             value = None
         if value is not None and value.shape in ((), (len(points),)):
             value = np.broadcast_to(value, (len(points),))
