@@ -160,3 +160,18 @@ def test_summaries_in_either_thread_give_the_same_columns(case_u, monkeypatch, t
             np.testing.assert_array_equal(parts[name], column, err_msg=name)
         else:
             assert list(parts[name]) == list(column), name
+
+
+def test_points_held_on_the_ground_by_a_burning_envelope_equal_separate_simulations(case_u_path):
+    # Open envelope with burns (problems/sheltered_field_burn.yaml): a point too heavy and too cool
+    # to lift is integrated on the ground model while the burner heats it and never leaves the
+    # ground (no_liftoff); the others lift, one of them touching down again. Each equals
+    # simulate(method="rk4") to 1e-9 relative (the same arithmetic).
+    scenario = launchopt.load_scenario(case_u_path.parent / "sheltered_field_burn.yaml")
+    temperature = scenario.launch.envelope_temperature + np.array([-20.0, -10.0, -5.0, 5.0])
+    mass = np.array([900.0, 760.0, 760.0, 760.0])
+    columns = simulate_many(scenario, {"launch.envelope_temperature": temperature, "balloon.inert_mass": mass})
+    for i, (t, m) in enumerate(zip(temperature, mass)):
+        summary, flat = _reference(scenario, {"launch.envelope_temperature": float(t), "balloon.inert_mass": float(m)}, "rk4")
+        _assert_point_matches(columns, i, summary, flat)
+    assert list(columns["status"][:3]) == ["no_liftoff", "ground_contact", "completed"]

@@ -501,7 +501,9 @@ def _finish_group(plan: _Plan, work: _Work, states: np.ndarray, stepper: ca.Func
         return
     z = states[:, iz]
     crossing = contact_steps(z, held)
-    stuck = held & ~np.any(z > 0.0, axis=1)  # burning on the ground, never lifted within the horizon
+    stuck = held.copy()  # burning on the ground, never lifted within the horizon (only a held point can be)
+    if stuck.any():
+        stuck[stuck] = ~np.any(z[stuck] > 0.0, axis=1)
     touches = ~stuck & crossing.any(axis=1)
     times, last, contact = _contacts(plan, states, touches, np.argmax(crossing, axis=1), p, stepper, model)
     rows = work.indices[finite]
