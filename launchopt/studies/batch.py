@@ -288,7 +288,7 @@ class _Plan:
                   else np.full(count, base.thermal.never_exceed_temperature))
         return p, x0, on_ground & (accel <= 0.0), limits
 
-    def prepare(self, points: Mapping[int, Any], columns: dict, values: Any = None) -> list[_Work]:
+    def prepare(self, points: Mapping[int, Any], columns: dict, values) -> list[_Work]:
         """Release quantities of the valid points; the ones held on the ground recorded; the rest as work.
 
         ``values(indices)``: those points as one view of arrays (:meth:`Points.columns`).

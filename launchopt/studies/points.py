@@ -79,7 +79,7 @@ class Points:
     C_vm), then runs those of Scenario's own cross-section checks that read
     one of them (none reads balloon, thermal or ground; for wind and launch,
     ``_check_bounds``), on the point as a Scenario whose fields are set
-    without ``__init__`` (a third cheaper than on the view, BENCHMARKS.md).
+    without ``__init__`` (a quarter cheaper than on the view, BENCHMARKS.md).
     The checks it skips read no changed section, so they pass as on the
     base. Why a view and not a Scenario built with ``dataclasses.replace``:
     BENCHMARKS.md.
