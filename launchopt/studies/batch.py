@@ -7,7 +7,9 @@ points, ground contact located for every point that touches down at once
 :func:`launchopt.simulate`), and the columns from
 :func:`~launchopt.integrate.flight_summary` (that of ``Trajectory.summary``),
 under the flat-summary names of ``results.csv``. The points are built and
-checked by :mod:`launchopt.studies.points`.
+checked one by one by :mod:`launchopt.studies.points`; their parameter
+vectors, release states and summaries are computed once per batch on
+arrays.
 
 With RK4, ``simulate_many`` equals separate ``simulate(..., method="rk4")``
 calls (tests/test_studies_batch.py). From :data:`AUTO_JIT_POINTS` points on
@@ -24,6 +26,7 @@ import concurrent.futures
 import dataclasses
 import functools
 import math
+import time
 from typing import Any, Mapping
 
 import casadi as ca
@@ -43,7 +46,7 @@ from ..simulate import simulate
 from .execute import available_cpus
 from .keys import KeyKind, resolve_key
 from .keys import check_overrides
-from .points import Points, View, parameter_matrix, recomputed_entries
+from .points import Points, View, column_rule, parameter_matrix, recomputed_entries
 from .results import flatten
 
 __all__ = ["simulate_many", "BATCH_COLUMNS"]
@@ -261,6 +264,8 @@ class _Plan:
         self.stops = not self.continues
         self.burner_heats = base.thermal.model is ThermalModel.OPEN_ENVELOPE and any(b.burners for b in base.burners.schedule)
         self.free = build_model(model_options(base))
+        self.models = {uses_ground: (options, build_model(options)) for uses_ground in (False, True)
+                       for options in [model_options(base, ground=uses_ground)]}  # without and with the ground model
         # Parameters 0 in the base whose rules read no changed section are 0 at every point (case U:
         # the distortion coefficients, the unused heat-loss and burner entries, the wind's height offset):
         # folded into the grid as constants: the same result (tests/test_compiled.py).
@@ -268,33 +273,39 @@ class _Plan:
         self.recomputed = recomputed_entries(self.free, base, changed)
         self.zeros = tuple(j for j in range(self.base_p.size) if self.base_p[j] == 0.0 and j not in self.recomputed)
 
-    def release(self, points: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Parameter vectors, release states, whether held on the ground, never-exceed limits: one row a point."""
-        base, free, changed = self.base, self.free, self.changed
-        p = parameter_matrix(free, self.base_p, self.recomputed, points)
-        launches = [point.launch for point in points] if "launch" in changed else None
-        x0 = _initial_states(free, base.launch, launches, p)
-        release_control = np.full((free.n_controls, len(points)), self.release_control)
-        accel = evaluate(_mapped_rhs(free, len(points)), x0.T, release_control, p.T)[0][free.state_index("vz")]
+    def release(self, points: list, values: View) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Parameter vectors, release states, whether held on the ground, never-exceed limits: one row a point.
+
+        ``values``: the same points as one view of arrays (:meth:`Points.columns`): the rules run once on it.
+        """
+        base, free, changed, count = self.base, self.free, self.changed, len(points)
+        p = parameter_matrix(free, self.base_p, self.recomputed, points, values)
+        x0 = _initial_states(free, values.launch if "launch" in changed else base.launch, p)
+        release_control = np.full((free.n_controls, count), self.release_control)
+        accel = evaluate(_mapped_rhs(free, count), x0.T, release_control, p.T)[0][free.state_index("vz")]
         on_ground = (x0[:, free.state_index("z")] <= 0.0) & (x0[:, free.state_index("vz")] <= 0.0)
-        limits = (np.array([point.thermal.never_exceed_temperature for point in points]) if "thermal" in changed
-                  else np.full(len(points), base.thermal.never_exceed_temperature))
+        limits = (column_rule(_never_exceed, points, values) if "thermal" in changed
+                  else np.full(count, base.thermal.never_exceed_temperature))
         return p, x0, on_ground & (accel <= 0.0), limits
 
-    def prepare(self, points: Mapping[int, Any], columns: dict) -> list[_Work]:
-        """Release quantities of the valid points; the ones held on the ground recorded; the rest as work."""
+    def prepare(self, points: Mapping[int, Any], columns: dict, values) -> list[_Work]:
+        """Release quantities of the valid points; the ones held on the ground recorded; the rest as work.
+
+        ``values(indices)``: those points as one view of arrays (:meth:`Points.columns`).
+        """
         if not points:
             return []
         indices = np.array(sorted(points), dtype=int)
-        p, x0, held, limits = self.release([points[i] for i in indices])
+        p, x0, held, limits = self.release([points[i] for i in indices], values(indices))
         ground = self.continues | (held & self.burner_heats)
         still_all = held & (not self.burner_heats)
         works = []
         for uses_ground in (False, True):
             group = (ground == uses_ground) & ~still_all
             still = (ground == uses_ground) & still_all
-            options = model_options(self.base, ground=uses_ground)
-            model = build_model(options)
+            options, model = self.models[uses_ground]
+            if not (group | still).any():
+                continue
             _release_outputs(model, columns, indices[group | still], x0[group | still], self.controls[:, 0], p[group | still])
             if still.any():  # no lift-off: the summary of the one sample at release
                 _store_rows(columns, indices[still], {"status": "no_liftoff", "success": True, "lifted_off": False,
@@ -319,9 +330,13 @@ class _Plan:
         damping = work.p[:, work.model.parameter_index("ground_damping_ratio")]
         return ground_substeps(work.options, self.method, self.h, [_GroundModes(f, z) for f, z in zip(frequency, damping)])
 
+    def stepper(self, work: _Work) -> ca.Function:
+        """The contact search's step for the work's points (built, and compiled, here)."""
+        return _stepper(work.options, self.method, self.jit, self.substeps(work))
+
     def finish(self, work: _Work, states: np.ndarray, columns: dict) -> None:
         """Contacts and summary columns of the work's integrated points (``states`` as :func:`integrate_packs` gives them)."""
-        _finish_group(self, work, states, _stepper(work.options, self.method, self.jit, self.substeps(work)), columns)
+        _finish_group(self, work, states, self.stepper(work), columns)
 
 
 @functools.lru_cache(maxsize=16)
@@ -334,6 +349,40 @@ def _stepper(options, method: Method, jit: bool, substeps: int = 1) -> ca.Functi
 def _integrate(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float) -> np.ndarray:
     """:func:`launchopt.integrate.integrate_packs` (what the pipeline's background thread runs)."""
     return integrate_packs(grid, packs, x0, controls, p, h, PACK)
+
+
+class _Balance:
+    """Thread times [s] of one simulate_many call's parts, to choose where each batch is summarised.
+
+    This thread builds, checks and prepares the batches (``prepare``); the
+    background thread integrates them (``grid``); the summaries (contacts,
+    columns: numpy, mostly without Python's lock) run in either
+    (``finish_here``, ``finish_there``). When the background's share, with
+    every summary, is the smaller (a cheap grid: RK2, a large step), the
+    next batch is summarised there, beside this thread's preparing of the
+    one after; else here. The columns are the same either way.
+    """
+
+    def __init__(self):
+        self.prepare = self.grid = self.finish_here = self.finish_there = 0.0
+
+    def summarise_there(self) -> bool:
+        return self.grid + self.finish_here + self.finish_there < self.prepare
+
+
+def _run_batch(plan: _Plan, work: _Work, grid: ca.Function, packs: int, stepper: ca.Function, columns: dict | None,
+               balance: _Balance) -> np.ndarray | None:
+    """The background thread's part of a batch: integrate it (numeric only: the grid and stepper are built
+    beforehand) and, given ``columns``, summarise it there too (then None); else return its states."""
+    start = time.thread_time()
+    states = _integrate(grid, packs, work.x0, plan.controls, work.p, plan.h)
+    balance.grid += time.thread_time() - start
+    if columns is None:
+        return states
+    start = time.thread_time()
+    _finish_group(plan, work, states, stepper, columns)
+    balance.finish_there += time.thread_time() - start
+    return None
 
 
 def _submit(pool, function, *args) -> concurrent.futures.Future:
@@ -351,44 +400,59 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
     The compiled grid runs without Python's lock, so a background thread
     integrates one batch (numeric evaluation only: its grid is built here
     first) while this thread builds and checks the points of the next and
-    summarises the one before (each batch's samples stay in cache while they
-    are summarised). Results do not depend on the overlap: each batch's
-    columns are its own. Without :data:`PIPELINED` the batches run one after
-    the other.
+    summarises the one before, or, when the grid is the cheaper side, the
+    background thread summarises it too (:class:`_Balance`). Results do not
+    depend on the overlap: each batch's columns are its own. Without
+    :data:`PIPELINED` the batches run one after the other.
     """
     count = len(rows)
+    table = np.array(rows, dtype=float).reshape(count, len(points.fields))
+    values = lambda indices: points.columns(table[indices])  # noqa: E731
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="launchopt-batch") if PIPELINED else None
+    balance = _Balance()
+
+    def collect(pending: collections.deque) -> None:
+        work, stepper, here, future = pending.popleft()
+        states = future.result()
+        if here:
+            start = time.thread_time()
+            _finish_group(plan, work, states, stepper, columns)
+            balance.finish_here += time.thread_time() - start
+
     try:
         pending: collections.deque = collections.deque()
         for start in range(0, count, batch_size):
-            for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns):
-                grid, packs = plan.grid(work)
-                pending.append((work, _submit(pool, _integrate, grid, packs, work.x0, plan.controls, work.p, plan.h)))
+            began = time.thread_time()
+            works = [(work, *plan.grid(work), plan.stepper(work))
+                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values)]
+            balance.prepare += time.thread_time() - began
+            for work, grid, packs, stepper in works:
+                here = pool is None or not balance.summarise_there()
+                pending.append((work, stepper, here, _submit(pool, _run_batch, plan, work, grid, packs, stepper, None if here else columns, balance)))
             while len(pending) > 1:  # one batch stays in flight while the next is prepared
-                work, future = pending.popleft()
-                plan.finish(work, future.result(), columns)
+                collect(pending)
         while pending:
-            work, future = pending.popleft()
-            plan.finish(work, future.result(), columns)
+            collect(pending)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)  # after an error: drop what is queued, wait for the one running
 
 
-def _initial_states(model, launch, launches: list | None, p: np.ndarray) -> np.ndarray:
+def _never_exceed(point) -> float:
+    return point.thermal.never_exceed_temperature
+
+
+def _initial_states(model, launch, p: np.ndarray) -> np.ndarray:
     """``model.scenario_initial_state`` of every point, the wind at release from one mapped call.
 
-    ``launches``: each point's launch section, or None when all are ``launch``.
+    ``launch``: the points' launch section, its fields numbers or arrays (one entry a point).
     """
     count = p.shape[0]
     probe = np.zeros((count, model.n_states))
-    probe[:, model.state_index("z")] = [s.height for s in launches] if launches is not None else launch.height
+    probe[:, model.state_index("z")] = launch.height
     probe[:, model.state_index("Tg")] = 373.15  # as Model.wind_speed: w does not depend on it
     (outputs,) = evaluate(_mapped_outputs(model, count), probe.T, np.zeros((model.n_controls, count)), p.T)
-    wind = outputs[model.output_names.index("wind_speed")]
-    if launches is None:
-        return model.initial_state(launch, wind)
-    return np.array([model.initial_state(s, float(w)) for s, w in zip(launches, wind)])
+    return model.initial_state(launch, outputs[model.output_names.index("wind_speed")])
 
 
 @functools.lru_cache(maxsize=32)
@@ -437,7 +501,9 @@ def _finish_group(plan: _Plan, work: _Work, states: np.ndarray, stepper: ca.Func
         return
     z = states[:, iz]
     crossing = contact_steps(z, held)
-    stuck = held & ~np.any(z > 0.0, axis=1)  # burning on the ground, never lifted within the horizon
+    stuck = held.copy()  # burning on the ground, never lifted within the horizon (only a held point can be)
+    if stuck.any():
+        stuck[stuck] = ~np.any(z[stuck] > 0.0, axis=1)
     touches = ~stuck & crossing.any(axis=1)
     times, last, contact = _contacts(plan, states, touches, np.argmax(crossing, axis=1), p, stepper, model)
     rows = work.indices[finite]
