@@ -20,14 +20,17 @@ another flight reaches, it reaches first) and their diagnosis when they fail
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
 from ..analysis import closed_forms
+from ..compiled import evaluate
 from ..errors import SolverError
-from ..model import build_model, model_options
+from ..model import ModelOptions, build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Burners, Method, Scenario
 from ..integrate import integrate, passing_end, step_function
@@ -40,6 +43,10 @@ _HOLD_MARGIN = 0.01  # [K] the hottest flight holds T_g this far below the limit
 #: An auto flight's re-simulation flies on for this share of its length (at least _PASSING_EXTRA_MIN) to pass its last edge.
 PASSING_EXTRA = 0.05
 _PASSING_EXTRA_MIN = 1.0  # [s]
+#: Samples a call of the cached outputs map takes (the last call padded): one built map for every length.
+_OUTPUT_CHUNK = 1024
+#: Steps of the hottest flight a call takes; an auto flight is checked for its end after each call.
+_HOTTEST_CHUNK = 50
 
 
 def _readonly(values) -> np.ndarray:
@@ -124,6 +131,26 @@ class BurnerSchedule:
         return "; ".join(parts) if parts else "burners off"
 
 
+@functools.lru_cache(maxsize=16)
+def _outputs_map(options: ModelOptions) -> ca.Function:
+    """The model's outputs at :data:`_OUTPUT_CHUNK` samples sharing one parameter vector (built once per model)."""
+    return build_model(options).outputs.map("schedule_outputs", "serial", _OUTPUT_CHUNK, [2], [])
+
+
+def _outputs(options: ModelOptions, states: np.ndarray, controls: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The model's outputs at every sample (rows) of ``states`` and ``controls``, by the cached map."""
+    mapped, n = _outputs_map(options), len(states)
+    pieces = []
+    for k0 in range(0, n, _OUTPUT_CHUNK):
+        rows = slice(k0, min(n, k0 + _OUTPUT_CHUNK))
+        pad = _OUTPUT_CHUNK - (rows.stop - rows.start)  # the last call repeats its last sample
+        x = np.pad(states[rows], ((0, pad), (0, 0)), mode="edge")
+        u = np.pad(controls[rows], ((0, pad), (0, 0)), mode="edge")
+        (y,) = evaluate(mapped, x.T, u.T, p)
+        pieces.append(y.T[: rows.stop - rows.start])
+    return np.vstack(pieces)
+
+
 def simulate_schedule(scenario: Scenario, schedule: BurnerSchedule, *, step: float = 0.01, rtol: float = 1e-10,
                       atol: float = 1e-10) -> Trajectory:
     """Integrate the scenario's model (no ground) under ``schedule``, one cvodes call per interval.
@@ -178,7 +205,7 @@ def simulate_schedule(scenario: Scenario, schedule: BurnerSchedule, *, step: flo
         state = piece[-1]
     t, x = np.concatenate(times), np.vstack(states)
     q = schedule.at(t)[:, None]
-    outputs = np.asarray(model.outputs.map(len(t))(x.T, q.T, p)).T
+    outputs = _outputs(options, x, q, p)
     if not np.all(np.isfinite(outputs)):
         raise SolverError("re-simulation of the burner schedule: non-finite outputs", status="non_finite")
     forms = closed_forms(scenario.balloon, scenario.site, scenario.wind, scenario.launch, model.wind_speed(scenario.launch.height, p))
@@ -236,6 +263,31 @@ def verify_schedule(
     )
 
 
+@functools.lru_cache(maxsize=16)
+def _hottest_steps(options: ModelOptions) -> ca.Function:
+    """:data:`_HOTTEST_CHUNK` steps of the hottest flight: ``(x0, allowed, p, h, target) -> (X, q)``, built once per model.
+
+    Each step: q from the heat balance at its start (0 where ``allowed`` is 0),
+    then one RK4 step under it; ``X`` holds the states after each step
+    (n_states x steps) and ``q`` the fractions (1 x steps).
+    """
+    model = build_model(options)
+    advance = step_function(options, Method.RK4)
+    it = model.state_index("Tg")
+    x, p = ca.SX.sym("x", model.n_states), ca.SX.sym("p", model.n_parameters)
+    allowed, h, target = ca.SX.sym("allowed"), ca.SX.sym("h"), ca.SX.sym("target")
+    a = model.rhs(x, 0.0, p)[it]
+    b = model.rhs(x, 1.0, p)[it] - a  # dT_g/dt = a + b q
+    held = ca.fmin(ca.fmax(((target - x[it]) / h - a) / b, 0.0), 1.0)  # q for T_g = target at the step's end (Euler predictor)
+    q = ca.if_else(ca.logic_and(allowed > 0.0, b > 0.0), held, 0.0)
+    one = ca.Function("hottest_step", [x, allowed, p, h, target], [advance(x, q, p, h), q])
+    steps = one.mapaccum("hottest_steps", _HOTTEST_CHUNK)
+    X0, flags = ca.MX.sym("x0", model.n_states), ca.MX.sym("allowed", 1, _HOTTEST_CHUNK)
+    P, H, T = ca.MX.sym("p", model.n_parameters), ca.MX.sym("h"), ca.MX.sym("target")
+    X, Q = steps(X0, flags, ca.repmat(P, 1, _HOTTEST_CHUNK), ca.repmat(H, 1, _HOTTEST_CHUNK), ca.repmat(T, 1, _HOTTEST_CHUNK))
+    return ca.Function(f"hottest_{_HOTTEST_CHUNK}", [X0, flags, P, H, T], [X, Q], ["x0", "allowed", "p", "h", "target"], ["X", "q"])
+
+
 def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burners_from: float = 0.0,
                      step: float = 0.1, until: tuple[float, float] | None = None) -> tuple[BurnerSchedule, np.ndarray, np.ndarray]:
     """Burners off until ``burners_from``, then as much heat as T_g <= the limit allows.
@@ -258,25 +310,22 @@ def hottest_schedule(scenario: Scenario, max_envelope_temperature: float, burner
     duration = scenario.simulation.duration
     n_steps = max(1, math.ceil(duration / step - 1e-9))
     h = duration / n_steps
-    advance = step_function(options, Method.RK4)
-    it = model.state_index("Tg")
-    target = max_envelope_temperature - _HOLD_MARGIN
     t = h * np.arange(n_steps + 1)
-    states = np.zeros((n_steps + 1, model.n_states))
-    states[0] = model.scenario_initial_state(scenario)
-    fractions = np.zeros(n_steps)
-    for k in range(n_steps):
-        x = states[k]
-        if t[k] >= burners_from - 1e-9 and model.n_controls:
-            a = float(model.rhs(x, 0.0, p)[it])
-            b = float(model.rhs(x, 1.0, p)[it]) - a
-            fractions[k] = 0.0 if b <= 0.0 else float(np.clip(((target - x[it]) / h - a) / b, 0.0, 1.0))
-        states[k + 1] = np.asarray(advance(x, fractions[k], p, h)).ravel()
-        if until is not None and (k % 50 == 49 or k == n_steps - 1):
-            end = passing_end(t[: k + 2], states[: k + 2, model.state_index("x")], *until)
+    allowed = (t[:-1] >= burners_from - 1e-9).astype(float)
+    chunk = _hottest_steps(options)
+    states, fractions = [model.scenario_initial_state(scenario)[None, :]], []
+    for k0 in range(0, n_steps, _HOTTEST_CHUNK):  # the last call runs past the end (padded): those steps are dropped
+        k1 = min(n_steps, k0 + _HOTTEST_CHUNK)
+        flags = np.pad(allowed[k0:k1], (0, _HOTTEST_CHUNK - (k1 - k0)))
+        x, q = evaluate(chunk, states[-1][-1], flags, p, h, max_envelope_temperature - _HOLD_MARGIN)
+        states.append(x.T[: k1 - k0])
+        fractions.append(q.ravel()[: k1 - k0])
+        if until is not None:
+            end = passing_end(t[: k1 + 1], np.concatenate([s[:, model.state_index("x")] for s in states]), *until)
             if end is not None:
-                t, states, fractions = t[: end + 1], states[: end + 1], fractions[:end]
+                t = t[: end + 1]
                 break
+    states, fractions = np.vstack(states)[: len(t)], np.concatenate(fractions)[: len(t) - 1]
     if not np.all(np.isfinite(states)):
         raise SolverError("hottest flight: non-finite states", status="non_finite")
     return BurnerSchedule(t, fractions), t, states
