@@ -407,6 +407,78 @@ def bench_min_fuel(problems: Path, intervals: int, levels: int = 20, rounds: int
     }
 
 
+def _fuel_study_file(problems: Path, directory: Path, winds: int, masses: int, warm_start: bool) -> Path:
+    """A min_fuel study of problems/powerline_min_fuel.yaml: winds 9-13 kn x inert masses 760-840 kg (mass fastest)."""
+    import yaml
+
+    from launchopt.scenario import read_yaml
+
+    data = read_yaml(problems / "powerline_min_fuel.yaml")
+    data["study"] = {"task": "min_fuel", "warm_start": warm_start,
+                     "grid": {"wind.speed": {"start": "9 kn", "stop": "13 kn", "num": winds},
+                              "balloon.inert_mass": {"start": "760 kg", "stop": "840 kg", "num": masses}}}
+    path = directory / f"fuel_{'warm' if warm_start else 'cold'}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def bench_fuel_study(problems: Path, winds: int, masses: int, rounds: int) -> dict:
+    """A min_fuel study with and without warm starts (``study.warm_start``): whole ``launchopt study --workers 1`` commands.
+
+    The same points; cold and warm alternate, in turns (cold first in even
+    rounds, warm first in odd ones), a fresh process each (import, NLP build,
+    every point solved and verified, results written). Medians of the whole
+    command and of the points alone (study.json's ``points_s``); Ipopt
+    iterations a point from results.csv (with a warm solve that failed and was
+    solved again cold, the result's are the cold solve's: the retries are
+    counted); the largest fuel difference between the two at any point.
+    """
+    from launchopt.studies.results import read_results
+
+    times: dict[str, list[float]] = {"cold": [], "warm": []}
+    points_s: dict[str, list[float]] = {"cold": [], "warm": []}
+    last: dict[str, Path] = {}
+    with tempfile.TemporaryDirectory() as work:
+        work = Path(work)
+        specs = {name: _fuel_study_file(problems, work, winds, masses, name == "warm") for name in ("cold", "warm")}
+        for k in range(rounds):
+            for name in (("cold", "warm") if k % 2 == 0 else ("warm", "cold")):
+                out = work / f"{name}{k}"
+                command = _study_command(specs[name], out, 1)
+                start = time.perf_counter()
+                _finish(subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True), command)
+                times[name].append(time.perf_counter() - start)
+                points_s[name].append(json.loads((out / "study.json").read_text())["runs"][-1]["points_s"])
+                last[name] = out
+        rows = {name: read_results(last[name] / "results.csv") for name in last}
+    count = len(rows["cold"])
+    iterations = {name: [int(r["iterations"]) for _, r in sorted(rows[name].items())] for name in rows}
+    fuel = {name: [parse_number(r.get("fuel_kg")) for _, r in sorted(rows[name].items())] for name in rows}
+    differences = [abs(a - b) for a, b in zip(fuel["cold"], fuel["warm"]) if a is not None and b is not None]
+    warm_rows = [r for _, r in sorted(rows["warm"].items())]
+    medians = {name: statistics.median(values) for name, values in times.items()}
+    point_medians = {name: statistics.median(values) for name, values in points_s.items()}
+    return {
+        "points": count,
+        "rounds": rounds,
+        "cold_s": times["cold"],
+        "warm_s": times["warm"],
+        "cold_ms_per_point": 1e3 * medians["cold"] / count,
+        "warm_ms_per_point": 1e3 * medians["warm"] / count,
+        "cold_points_ms_per_point": 1e3 * point_medians["cold"] / count,
+        "warm_points_ms_per_point": 1e3 * point_medians["warm"] / count,
+        "speedup": medians["cold"] / medians["warm"],
+        "speedup_points": point_medians["cold"] / point_medians["warm"],
+        "cold_iterations_per_point": statistics.fmean(iterations["cold"]),
+        "warm_iterations_per_point": statistics.fmean(iterations["warm"]),
+        "warm_started_points": sum(r.get("warm_start_from", "") != "" for r in warm_rows),
+        "warm_retried_points": sum(r.get("warm_start_retried") == "True" for r in warm_rows),
+        "same_statuses": [r["status"] for _, r in sorted(rows["cold"].items())] == [r["status"] for r in warm_rows],
+        "max_fuel_difference_kg": max(differences, default=math.nan),
+        "goal": "none (issue 17 item 2: measured and reported)",
+    }
+
+
 def _study_file(problems: Path, points: int, directory: Path, name: str) -> tuple[Path, int]:
     """The launch-envelope study of problems/ on a grid of about ``points`` points, written to ``directory``."""
     import yaml
@@ -715,6 +787,7 @@ def _run_benchmarks(problems: Path, quick: bool) -> dict:
     results["ocp_growth"] = bench_ocp_growth(scenario, [20] if quick else [50, 100, 200, 400])
     results["monte_carlo"] = bench_monte_carlo(scenario, 200 if quick else 10000, 20 if quick else 200, 1 if quick else 3)
     results["min_fuel"] = bench_min_fuel(problems, 20 if quick else 100, 4 if quick else 20, 1 if quick else 3)
+    results["fuel_study"] = bench_fuel_study(problems, *((2, 2, 1) if quick else (6, 5, 5)))
     results["study"] = bench_study(problems, 4 if quick else 1000, 2)
     results["envelope_study"] = bench_envelope_study(problems, *((2, 2, 2, 1) if quick else (20, 10, 20, 3)))
     return results
@@ -749,11 +822,23 @@ def print_table(results: dict) -> None:
     print(row.format("  same, first call (NLP build included)", s(mf["ours_first_call_s"]), s(mf["peer_s"]), f"{mf['speedup_first_call']:.1f}x", ""))
     print(f"  fuel: ours {mf['ours_fuel_kg']:.4f} kg in {mf['ours_iterations']} Ipopt iterations; SLSQP peer {mf['peer_fuel_kg']:.4f} kg "
           f"(success {mf['peer_success']}, line margin {mf['peer_line_margin_m']:+.3f} m); medians of {mf['rounds']} alternating rounds")
+    _print_fuel_study(results["fuel_study"], row)
     st = results["study"]
     print(row.format(f"min_launch_temperature study, {st['points']} points, --workers {st['workers']} vs 1",
                      f"{st['parallel_ms_per_point']:.0f} ms/pt", f"{st['serial_ms_per_point']:.0f} ms/pt", f"{st['speedup']:.2f}x", st["goal"]))
     print(f"  {st['note']}")
     _print_envelope(results["envelope_study"], row)
+
+
+def _print_fuel_study(fs: dict, row: str) -> None:
+    ms = lambda value: f"{value:.0f} ms/pt"  # noqa: E731
+    print(row.format(f"min_fuel study, {fs['points']} points, --workers 1, warm starts vs cold", ms(fs["warm_ms_per_point"]),
+                     ms(fs["cold_ms_per_point"]), f"{fs['speedup']:.2f}x", fs["goal"]))
+    print(row.format("  same, the points alone (no start-up)", ms(fs["warm_points_ms_per_point"]), ms(fs["cold_points_ms_per_point"]),
+                     f"{fs['speedup_points']:.2f}x", ""))
+    print(f"  Ipopt iterations a point: warm {fs['warm_iterations_per_point']:.1f}, cold {fs['cold_iterations_per_point']:.1f}; "
+          f"{fs['warm_started_points']} points warm-started, {fs['warm_retried_points']} solved again cold; max fuel difference "
+          f"{fs['max_fuel_difference_kg']:.1e} kg; same statuses {fs['same_statuses']}; medians of {fs['rounds']} alternating rounds")
 
 
 def _print_envelope(env: dict, row: str) -> None:

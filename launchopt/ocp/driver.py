@@ -12,7 +12,10 @@
    controls share one burn plan on a common grid of fixed times, each a phase
    boundary of every flight (:mod:`launchopt.ocp.shared`);
 3. **build**: the collocation NLP, once per structure (:func:`~launchopt.ocp.launch.launch_nlp`);
-4. **solve**: one Ipopt call;
+4. **solve**: one Ipopt call; from the guess, or, for a point of a study with warm
+   starts (:mod:`launchopt.ocp.warm`), from its nearest solved neighbour of the same
+   structure (primal and multipliers, with :data:`~launchopt.ocp.nlp.IPOPT_WARM_START`),
+   solved again cold if that fails and the problem is not proven infeasible;
 5. **verify**: a converged optimum is re-simulated and every constraint checked
    (:func:`~launchopt.ocp.verify.verify_launch`, or with controls
    :func:`~launchopt.ocp.schedule.verify_schedule` and the pilot's plan);
@@ -40,7 +43,8 @@ from ..obstacles import ClearanceRequirement
 from .flight import free_flight
 from .horizon import Span, cut_guess, flight_end_words, flight_intervals, flight_span, ground_only, not_reached_message
 from .launch import FlightNlp, FlightStructure, LaunchNlp, launch_nlp
-from .nlp import NlpSolution
+from . import warm
+from .nlp import IPOPT_WARM_START, NlpSolution
 from .phases import PhasePlan, plan_phases
 from .plan import PilotPlan, pilot_burns, verify_plan
 from .result import OptimizationResult, OptimizationStatus, status_from_ipopt
@@ -120,15 +124,23 @@ def _plan(planned: _Planned, options: SolveOptions, delay: float, grid: ControlG
     return replace(planned, plan=plan_phases(planned.flight.clearance, planned.guess_t, x, intervals, fixed_times=fixed))
 
 
-def _build(spec: Specification, planned: list[_Planned], options: SolveOptions,
-           grid: ControlGrid | None = None) -> tuple[LaunchNlp, float, dict]:
-    """The built NLP (cached per structure), its build time and its solve keywords."""
+def _structure(spec: Specification, planned: list[_Planned], options: SolveOptions, grid: ControlGrid | None) -> tuple:
+    """The arguments of :func:`~launchopt.ocp.launch.launch_nlp` but the warm-start options: the NLP's structure."""
     structures = tuple(FlightStructure.of(f.options, f.plan, f.span.auto, () if grid is None else grid.control_map(f.plan))
                        for f in planned)
     shared = spec.free_initial if len(planned) > 1 else ()
+    return (structures, options.scheme.key, spec.controls is not None, spec.objective, options.solver_options, shared,
+            0 if grid is None else grid.count)
+
+
+def _build(spec: Specification, planned: list[_Planned], options: SolveOptions,
+           grid: ControlGrid | None = None, warm_start: bool = False) -> tuple[LaunchNlp, float, dict]:
+    """The built NLP (cached per structure; with ``warm_start`` the solver of :data:`IPOPT_WARM_START`), its build time and its solve keywords."""
+    structures, scheme, free_controls, objective, ipopt, shared, count = _structure(spec, planned, options, grid)
+    if warm_start:
+        ipopt = tuple(sorted({**IPOPT_WARM_START, **dict(ipopt)}.items()))
     started = time.perf_counter()
-    problem = launch_nlp(structures, options.scheme.key, spec.controls is not None, spec.objective, options.solver_options, shared,
-                         0 if grid is None else grid.count)
+    problem = launch_nlp(structures, scheme, free_controls, objective, ipopt, shared, count)
     build_time = time.perf_counter() - started
     values = []
     for view, f in zip(problem.flights, planned):
@@ -197,8 +209,17 @@ def not_reached_result(why: str, ground_only: OptimizationResult, clearance: Cle
                    message=f"{why}; without it: {ground_only.message}{answer}")
 
 
-def solve(spec: Specification, options: SolveOptions | None = None) -> OptimizationResult:
+def solve(spec: Specification, options: SolveOptions | None = None, starts: warm.PointStarts | None = None) -> OptimizationResult:
     """Run a task: guess, phases, build, solve, verify or diagnose, result (see the module notes).
+
+    Parameters
+    ----------
+    spec, options
+        The task and how it is transcribed and solved.
+    starts : PointStarts, optional
+        A study point's warm starts (:mod:`launchopt.ocp.warm`); default the
+        one :func:`launchopt.ocp.warm.starting_from` set, if any. Used for a
+        task of one flight (a robust task's several flights solve cold).
 
     Returns
     -------
@@ -223,11 +244,41 @@ def solve(spec: Specification, options: SolveOptions | None = None) -> Optimizat
         return not_reached_result(why, solve(*_ground_only(spec, options)), spec.flights[0].clearance)
     grid = _shared_grid(spec, planned)
     planned = [_plan(p, options, spec.reaction_delay, grid) for p in planned]
-    problem, build_time, values = _build(spec, planned, options, grid)
-    solution = problem.nlp.solve(**values)
-    result = _result(spec, options, problem, planned, solution, build_time)
+    starts = warm.active() if starts is None else starts
+    if len(planned) > 1 or grid is not None:
+        starts = None
+    if starts is None:
+        problem, build_time, values = _build(spec, planned, options, grid)
+        solution = problem.nlp.solve(**values)
+        result = _result(spec, options, problem, planned, solution, build_time)
+    else:
+        result = _warm_solve(spec, options, planned, starts)
     if grid is not None:
         result.extras["control_grid"] = grid
+    return result
+
+
+def _warm_solve(spec: Specification, options: SolveOptions, planned: list[_Planned], starts: warm.PointStarts) -> OptimizationResult:
+    """Solve from the nearest solved neighbour (cold on the warm-start solver without one); cold again if that fails.
+
+    A failed warm solve is solved again cold, with the default options, unless
+    the diagnosis proved the problem infeasible: the answer does not depend on
+    where the solve started. A successful point is kept for the next ones.
+    """
+    key = _structure(spec, planned, options, None)
+    problem, build_time, values = _build(spec, planned, options, warm_start=True)
+    start = starts.nearest(key)
+    if start is not None:
+        values = {**values, "guess": start.variables, "lam_x0": start.bound_multipliers, "lam_g0": start.constraint_multipliers}
+    solution = problem.nlp.solve(**values)
+    result = _result(spec, options, problem, planned, solution, build_time)
+    if not result.success and (result.diagnosis is None or result.diagnosis.clears):
+        starts.retried_cold, starts.discarded_iterations = True, starts.discarded_iterations + solution.iterations
+        problem, cold_build, values = _build(spec, planned, options)
+        solution = problem.nlp.solve(**values)
+        result = _result(spec, options, problem, planned, solution, build_time + cold_build)
+    if result.success:
+        starts.add(key, solution.start())
     return result
 
 

@@ -12,6 +12,11 @@ enters that way, so :meth:`BuiltNlp.solve` never rebuilds.
 Symbols are ``casadi.SX``: the problems here are small and SX gives the
 fastest derivatives.
 
+A solve may start from another solve of the same structure (:class:`NlpStart`,
+from :meth:`NlpSolution.start`): its primal point and multipliers. Ipopt
+uses the multipliers only when the solver was built with
+``warm_start_init_point`` (:data:`IPOPT_WARM_START`).
+
 Every solver is built with :data:`IPOPT_LINEAR_SOLVER` (MUMPS scaled by its
 iterative row and column equilibration, not by the MC64 matching) unless the
 caller's options say otherwise; see there for why.
@@ -27,7 +32,7 @@ from typing import Any, Mapping
 import casadi as ca
 import numpy as np
 
-__all__ = ["IPOPT_LINEAR_SOLVER", "IPOPT_QUIET", "NlpBuilder", "BuiltNlp", "NlpSolution"]
+__all__ = ["IPOPT_LINEAR_SOLVER", "IPOPT_QUIET", "IPOPT_WARM_START", "NlpBuilder", "BuiltNlp", "NlpSolution", "NlpStart"]
 
 #: Ipopt options that silence the console (banner, iterations, timing).
 IPOPT_QUIET: dict[str, Any] = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
@@ -44,6 +49,18 @@ IPOPT_QUIET: dict[str, Any] = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print
 #: these two settings the smallest pivot stays ~1e-7 at any grid. Options given to
 #: :meth:`NlpBuilder.build` override them; another ``linear_solver`` ignores them.
 IPOPT_LINEAR_SOLVER: dict[str, Any] = {"ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 7}
+
+#: Ipopt options of a solver that starts from a neighbour's solution (:class:`NlpStart`): take the given
+#: multipliers (``warm_start_init_point``), start the barrier small (``mu_init``: the default 0.1 pushes a
+#: good point back into the interior) and move the start only 1e-6 off its bounds. Measured on min_fuel
+#: studies in BENCHMARKS.md ("Issue 17: min_fuel studies").
+IPOPT_WARM_START: dict[str, Any] = {
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-3,
+    "ipopt.warm_start_bound_push": 1e-6,
+    "ipopt.warm_start_slack_bound_push": 1e-6,
+    "ipopt.warm_start_mult_bound_push": 1e-6,
+}
 
 
 def _flat(values, rows: int, cols: int, what: str) -> np.ndarray:
@@ -64,6 +81,17 @@ def _flat(values, rows: int, cols: int, what: str) -> np.ndarray:
     except ValueError:
         raise ValueError(f"{what}: expected a shape broadcastable to ({rows}, {cols}), got {np.shape(values)}") from None
     return array.reshape(-1, order="F")
+
+
+def _by_block(blocks: Mapping[str, "_Block"], values: Mapping[str, Any] | None, what: str) -> np.ndarray:
+    """One vector from values given by block name (0 where not given); an unknown name is a ValueError."""
+    vector = np.zeros(sum(b.size for b in blocks.values()))
+    for name, value in (values or {}).items():
+        block = blocks.get(name)
+        if block is None:
+            raise ValueError(f"{what}: no block {name!r}; blocks: {', '.join(blocks)}")
+        vector[block.slice] = _flat(value, block.rows, block.cols, f"{what} {name}")
+    return vector
 
 
 @dataclass(frozen=True)
@@ -170,6 +198,19 @@ class NlpBuilder:
 
 
 @dataclass(frozen=True)
+class NlpStart:
+    """Where a solve starts: another solve's primal point and multipliers, by block.
+
+    The multipliers are the solver's own (of the scaled problem): a neighbour
+    whose scaling differs a little gives a start that differs as little.
+    """
+
+    variables: dict[str, np.ndarray]  #: physical values by variable block
+    bound_multipliers: dict[str, np.ndarray]  #: multipliers of the variable bounds, by variable block
+    constraint_multipliers: dict[str, np.ndarray]  #: multipliers of the constraints, by constraint block
+
+
+@dataclass(frozen=True)
 class NlpSolution:
     """What Ipopt returned, unpacked by block, in physical units."""
 
@@ -182,6 +223,10 @@ class NlpSolution:
     iterations: int
     solve_time: float  #: wall-clock time of the solve call [s]
     stats: dict[str, Any] = field(repr=False, default_factory=dict)
+
+    def start(self) -> NlpStart:
+        """This solution as the start of another solve of the same structure."""
+        return NlpStart(dict(self.variables), dict(self.bound_multipliers), dict(self.constraint_multipliers))
 
 
 @dataclass(frozen=True)
@@ -201,6 +246,8 @@ class BuiltNlp:
         scaling: Mapping[str, tuple[Any, Any]] | None = None,
         bounds: Mapping[str, tuple[Any, Any]] | None = None,
         guess: Mapping[str, Any] | None = None,
+        lam_x0: Mapping[str, Any] | None = None,
+        lam_g0: Mapping[str, Any] | None = None,
     ) -> NlpSolution:
         """Solve for these values, all physical.
 
@@ -214,6 +261,11 @@ class BuiltNlp:
             ``{variable: (lower, upper)}``, broadcast to the block; default unbounded.
         guess : mapping
             ``{variable: value}``, broadcast to the block; default the offset.
+        lam_x0, lam_g0 : mapping
+            Initial multipliers ``{variable: value}`` of the bounds (of the scaled
+            variables, as :attr:`NlpSolution.bound_multipliers`) and ``{constraint:
+            value}`` of the constraints, broadcast to the block; default 0. Ipopt
+            reads them only with ``warm_start_init_point`` (:data:`IPOPT_WARM_START`).
         """
         scaling = dict(scaling or {})
         bounds = dict(bounds or {})
@@ -244,8 +296,11 @@ class BuiltNlp:
             culprit = next(b.name for b in self.variables.values() if b.start <= first < b.start + b.size)
             raise ValueError(f"variable {culprit}: lower bound above upper bound")
         to_scaled = lambda v: (v - offsets) / scales  # noqa: E731 - numeric, elementwise
+        lam_x = _by_block(self.variables, lam_x0, "lam_x0")
+        lam_g = _by_block(self.constraints, lam_g0, "lam_g0")
         started = time.perf_counter()
-        result = self.solver(x0=to_scaled(np.clip(x0, lbx, ubx)), p=p, lbx=to_scaled(lbx), ubx=to_scaled(ubx), lbg=self.lbg, ubg=self.ubg)
+        result = self.solver(x0=to_scaled(np.clip(x0, lbx, ubx)), p=p, lbx=to_scaled(lbx), ubx=to_scaled(ubx), lbg=self.lbg, ubg=self.ubg,
+                             lam_x0=lam_x, lam_g0=lam_g)
         elapsed = time.perf_counter() - started
         stats = dict(self.solver.stats())
         w = offsets + scales * np.asarray(result["x"]).ravel()

@@ -7,6 +7,11 @@ function on the very same inputs, so they give identical rows; they differ
 only in where it runs. Built integrators are cached per process
 (:mod:`launchopt.simulate` caches them per model and grid), so each worker
 builds them once and reuses them, with new parameter values, for every point.
+With warm starts (``study.warm_start``), each NLP point starts from its nearest
+point solved before it in the same process (:mod:`launchopt.ocp.warm`): the
+rows of two executors then agree to the solver's tolerance, not bit for bit,
+and the columns ``warm_start_from`` and ``warm_start_retried`` say how each
+point started.
 
 No worker outlives its study: a local worker asks Linux for SIGKILL when its
 parent dies (``prctl(PR_SET_PDEATHSIG)``) and also watches its parent's pid
@@ -42,7 +47,7 @@ _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 #: Seconds a Dask study waits with no worker in the cluster before it fails (exit 3). [s]
 NO_WORKER_TIMEOUT = 60.0
 
-__all__ = ["available_cpus", "NO_WORKER_TIMEOUT", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
+__all__ = ["available_cpus", "NO_WORKER_TIMEOUT", "WarmStartPlan", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
 
 
 def available_cpus() -> int:
@@ -59,6 +64,44 @@ class ExecutionError(LaunchoptError, RuntimeError):
 
 class SchedulerAddressError(LaunchoptError, ValueError):
     """The ``--scheduler`` address is not an address."""
+
+
+@dataclass(frozen=True)
+class WarmStartPlan:
+    """How a study's NLP points warm-start (:mod:`launchopt.ocp.warm`).
+
+    Attributes
+    ----------
+    study : str
+        The study's fingerprint: one store of solved points per study and process.
+    keys : tuple of str
+        The varied dotted keys: a point's coordinates.
+    spans : tuple of float or None
+        Each key's span over the study (None: not a number).
+    """
+
+    study: str
+    keys: tuple[str, ...]
+    spans: tuple[float | None, ...]
+
+
+#: The store of the study this process solves now (a new study replaces it): (fingerprint, store).
+_WARM_STARTS: dict[str, Any] = {}
+_WARM_LOCK = threading.Lock()
+
+
+def _warm_view(plan: WarmStartPlan | None, index: int, inputs: Mapping[str, Any]):
+    """Point ``index``'s view of this process's store of solved points (None without warm starts)."""
+    if plan is None:
+        return None
+    from ..ocp.warm import WarmStarts
+
+    with _WARM_LOCK:
+        store = _WARM_STARTS.get(plan.study)
+        if store is None:
+            _WARM_STARTS.clear()
+            store = _WARM_STARTS[plan.study] = WarmStarts(plan.spans)
+    return store.point(index, tuple(inputs.get(key) for key in plan.keys))
 
 
 @dataclass(frozen=True)
@@ -79,6 +122,8 @@ class ChunkJob:
         Study file, named in the points' error messages.
     items : tuple of (int, dict)
         Point index and its SI inputs (dotted key -> value).
+    warm_start : WarmStartPlan or None
+        Warm starts of the NLP points; None: every point cold.
     """
 
     task_target: str
@@ -87,6 +132,7 @@ class ChunkJob:
     events: tuple[str, ...]
     source: str | None
     items: tuple[tuple[int, dict], ...]
+    warm_start: WarmStartPlan | None = None
 
 
 @dataclass(frozen=True)
@@ -117,8 +163,9 @@ def evaluate_point(job: ChunkJob, index: int, inputs: Mapping[str, Any]) -> Poin
     except ScenarioError as exc:
         result = _failure("invalid_scenario", exc)
     else:
+        view = _warm_view(job.warm_start, index, inputs)
         try:
-            result = load_task(job.task_target)(scenario, job.options)
+            result = _run_task(job, scenario, view)
         except SolverError as exc:
             result = _failure(exc.status or "solver_error", exc)
         except (LaunchoptError, ValueError, ArithmeticError) as exc:
@@ -130,6 +177,19 @@ def evaluate_point(job: ChunkJob, index: int, inputs: Mapping[str, Any]) -> Poin
     events = {name: (EVENTS[name].test(flat) if result.get("success") else None) for name in job.events}
     row = make_row(index, inputs, result, events)
     return PointResult(index, row, time.perf_counter() - start, internal)
+
+
+def _run_task(job: ChunkJob, scenario, view) -> dict:
+    """The task's result; with a warm-start view, its summary says where the solve started."""
+    if view is None:
+        return load_task(job.task_target)(scenario, job.options)
+    from ..ocp.warm import starting_from
+
+    with starting_from(view):
+        result = load_task(job.task_target)(scenario, job.options)
+    if result.get("summary"):
+        result = {**result, "summary": {**result["summary"], "warm_start_from": view.started_from, "warm_start_retried": view.retried_cold}}
+    return result
 
 
 def run_chunk(job: ChunkJob) -> list[PointResult]:

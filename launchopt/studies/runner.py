@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from ..output import MARKER_NAME, OutputExistsError, check_replaceable, hold_directory, read_marker, replace_directory, staging_path, write_marker
-from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, available_cpus
+from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, WarmStartPlan, available_cpus
 from .progress import Progress
 from .quantity import EventEstimate, estimate_event
 from .results import (
@@ -271,6 +271,18 @@ def run_study(
     )
 
 
+def _warm_start_plan(study: Study) -> WarmStartPlan | None:
+    """The warm starts of a study solved by the NLP with ``warm_start`` (each key's span over the study's points); else None."""
+    if not study.warm_start:
+        return None
+    spans = []
+    for key in study.keys:
+        values = [point.get(key.path) for point in study.points]
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        spans.append(float(max(values) - min(values)) if numeric and values else None)
+    return WarmStartPlan(study.fingerprint(), tuple(key.path for key in study.keys), tuple(spans))
+
+
 def _compute(study, work, rows, runs, started, wall_start, executor, workers, chunk_size, progress, flush_seconds):
     """Compute the missing points into ``work`` (rows and study.json saved as they come); returns the record."""
     reused = len(rows)
@@ -282,13 +294,15 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
     events = (study.event,) if study.event else tuple(study.task.events)
     point_base = study.point_base()
     starts = [0, *itertools.accumulate(sizes)]
+    warm = _warm_start_plan(study)
     jobs = [
-        ChunkJob(study.task.target, study.options, point_base, events, study.source, tuple((i, study.points[i]) for i in missing[a:b]))
+        ChunkJob(study.task.target, study.options, point_base, events, study.source, tuple((i, study.points[i]) for i in missing[a:b]), warm)
         for a, b in zip(starts[:-1], starts[1:])
     ]
     input_keys = [key.path for key in study.keys]
     run = {"started": started, "executor": "shooting" if shooting else chosen.name, "workers": chosen.workers, "chunk_size": size,
-           "chunks": len(sizes), "reused": reused, "solver": None if study.solver is None else study.solver.value}
+           "chunks": len(sizes), "reused": reused, "solver": None if study.solver is None else study.solver.value,
+           "warm_start": study.warm_start}
     record: dict[str, Any] = {"study": study.describe(), "status": "running", "versions": package_versions(), "runs": runs + [run]}
     point_seconds = 0.0
 

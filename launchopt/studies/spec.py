@@ -12,6 +12,7 @@
         wind.speed: {start: 0 kn, stop: 16 kn, num: 17}
         balloon.inert_mass: [750 kg, 800 kg, 850 kg]
       outputs: [max_height_m] # summary fields the figures show
+      warm_start: true        # NLP points start from their nearest solved neighbour (default true)
 
 or, instead of ``grid``::
 
@@ -52,7 +53,7 @@ from .tasks import EVENTS, TaskSpec, parse_options, task_spec
 __all__ = ["StudyKind", "StudySolver", "Study", "load_study", "study_from_dict", "MAX_POINTS", "SUMMARY_FIELDS"]
 
 MAX_POINTS = 1_000_000
-_STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs", "solver")
+_STUDY_KEYS = ("task", "options", "grid", "monte_carlo", "outputs", "solver", "warm_start")
 _MONTE_CARLO_KEYS = ("samples", "seed", "distributions", "event", "confidence")
 #: The distributions a Monte Carlo samples and their parameters (the ``uncertainty:`` block's, without ``interval``).
 _DISTRIBUTIONS = {kind.value: PARAMETER_NAMES[kind] for kind in STUDY_KINDS}
@@ -89,6 +90,7 @@ _OPTIMIZE_NUMBERS = (
     "robust_back_off_m", "robust_burn_plan_risk_estimate", "robust_burn_plan_risk_interval_count", "robust_confidence",
     "robust_design_risk", "robust_iterations", "robust_risk", "robust_risk_estimate", "robust_risk_interval_count",
     "robust_scan_points", "robust_scan_strikes", "robust_scenarios_count", "robust_verification_samples",
+    "warm_start_from",  # a study's, not the task's: the point a warm-started point started from
 )
 _OPTIMIZE_OTHERS = (
     "task", "success", "status", "solver", "solver_status", "message", "burn_plan", "burn_plan_verification_clears",
@@ -96,6 +98,8 @@ _OPTIMIZE_OTHERS = (
     "diagnosis_clears", "obstacles",
     "robust_burn_plan_risk_interval", "robust_exact", "robust_method", "robust_monotone", "robust_note", "robust_risk_interval",
     "robust_scenarios",
+    # a study's, not the task's: a point solved by the NLP with warm starts (launchopt.ocp.warm)
+    "warm_start_retried",
 )
 #: Task -> (summary fields that are numbers, the other summary fields).
 SUMMARY_FIELDS = {
@@ -174,6 +178,7 @@ class Study:
     distributions: dict = field(default_factory=dict)
     source: str | None = None
     solver: StudySolver | None = None  #: NLP or SHOOTING for an optimisation task (``auto`` resolved), else None
+    warm_start: bool | None = None  #: NLP points start from their nearest solved neighbour (``study.warm_start``); None: not by the NLP
 
     def __len__(self) -> int:
         return len(self.points)
@@ -215,6 +220,7 @@ class Study:
             "distributions": self.distributions,
             "fingerprint": self.fingerprint(),
             "solver": None if self.solver is None else self.solver.value,
+            "warm_start": self.warm_start,
         }
 
 
@@ -261,7 +267,25 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
         study = _monte_carlo(block["monte_carlo"], spec, source, common)
     robust = scenario.optimize is not None and scenario.optimize.robust is not None and spec.name != "simulate"
     _check_outputs(study, source, tuple(f"robust_worst_scenario_{path}" for path in scenario.optimize.uncertainty.paths) if robust else ())
-    return replace(study, solver=_solver(block.get("solver", StudySolver.AUTO.value), study, scenario, source))
+    study = replace(study, solver=_solver(block.get("solver", StudySolver.AUTO.value), study, scenario, source))
+    return replace(study, warm_start=_warm_start(block.get("warm_start"), study, scenario, source))
+
+
+#: ``study.warm_start`` when not given: measured in BENCHMARKS.md ("Issue 17: min_fuel studies").
+DEFAULT_WARM_START = True
+
+
+def _warm_start(raw: Any, study: Study, scenario, source: str | None) -> bool | None:
+    """``study.warm_start`` resolved: a bool for a study solved by the NLP without optimize.robust, else None."""
+    if raw is not None and not isinstance(raw, bool):
+        raise ScenarioError(f"expected true or false, got {raw!r}", source, "study.warm_start")
+    robust = scenario.optimize is not None and scenario.optimize.robust is not None
+    if study.solver is not StudySolver.NLP or robust:
+        if raw:
+            why = "optimize.robust solves several flights at once" if robust else f"this study is solved by {study.solver.value if study.solver else 'simulation'}"
+            raise ScenarioError(f"warm_start applies to points solved by the NLP one at a time; {why}", source, "study.warm_start")
+        return None
+    return DEFAULT_WARM_START if raw is None else raw
 
 
 def _solver(raw: Any, study: Study, scenario, source: str | None) -> StudySolver | None:
