@@ -374,7 +374,7 @@ def study_schema() -> tuple[dict[str, Any], dict[str, Any]]:
         "solver": {"enum": [solver.value for solver in study_spec.StudySolver],
                    "description": "How optimisation points are solved: auto (default: shooting for one decision, else nlp), nlp, shooting."},
         "warm_start": {"type": "boolean",
-                       "description": "Points solved by the NLP start from their nearest solved neighbour (default true; not with optimize.robust)."},
+                       "description": "Points solved by the NLP start from their nearest solved neighbour (default: true for min_fuel, else false; not with optimize.robust)."},
     }
     block = mapping(properties, oneOf=[{"required": ["grid"]}, {"required": ["monte_carlo"]}], allOf=_task_options(tasks))
     return block, _study_definitions(distributions, max_points)

@@ -57,7 +57,7 @@ def _nearest_before(points, index, spans):
 
 def test_warm_and_cold_studies_give_the_same_fuel(fuel_base, cold_rows, tmp_path):
     study = _study(fuel_base)
-    assert study.warm_start is True  # the default for a study solved by the NLP
+    assert study.warm_start is True  # min_fuel's default
     run_study(study, tmp_path / "out", workers=1, progress=False, figures=False)
     rows = _rows(tmp_path / "out")
     assert [r["status"] for r in rows] == [r["status"] for r in cold_rows] == ["success"] * 6
@@ -97,6 +97,8 @@ def test_warm_start_is_a_flag_of_nlp_studies(fuel_base):
         study_from_dict(data, source="envelope.yaml")
     data["study"]["solver"] = "nlp"
     assert study_from_dict(data, source="envelope.yaml").warm_start is True
+    del data["study"]["warm_start"]
+    assert study_from_dict(data, source="envelope.yaml").warm_start is False  # min_launch_temperature's default
 
 
 def test_a_robust_study_solves_every_point_cold():

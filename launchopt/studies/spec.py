@@ -12,7 +12,7 @@
         wind.speed: {start: 0 kn, stop: 16 kn, num: 17}
         balloon.inert_mass: [750 kg, 800 kg, 850 kg]
       outputs: [max_height_m] # summary fields the figures show
-      warm_start: true        # NLP points start from their nearest solved neighbour (default true)
+      warm_start: true        # NLP points start from their nearest solved neighbour (default: min_fuel yes, else no)
 
 or, instead of ``grid``::
 
@@ -271,8 +271,10 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
     return replace(study, warm_start=_warm_start(block.get("warm_start"), study, scenario, source))
 
 
-#: ``study.warm_start`` when not given: measured in BENCHMARKS.md ("Issue 17: min_fuel studies").
-DEFAULT_WARM_START = True
+#: ``study.warm_start`` when not given, by task (others: False). Measured (BENCHMARKS.md, "Issue 17: min_fuel
+#: studies"): min_fuel 12.4 instead of 16.7 Ipopt iterations a point; min_launch_temperature with burners
+#: 41.5 instead of 34.1, so it starts cold.
+DEFAULT_WARM_START = {"min_fuel": True}
 
 
 def _warm_start(raw: Any, study: Study, scenario, source: str | None) -> bool | None:
@@ -285,7 +287,7 @@ def _warm_start(raw: Any, study: Study, scenario, source: str | None) -> bool | 
             why = "optimize.robust solves several flights at once" if robust else f"this study is solved by {study.solver.value if study.solver else 'simulation'}"
             raise ScenarioError(f"warm_start applies to points solved by the NLP one at a time; {why}", source, "study.warm_start")
         return None
-    return DEFAULT_WARM_START if raw is None else raw
+    return DEFAULT_WARM_START.get(study.task.name, False) if raw is None else raw
 
 
 def _solver(raw: Any, study: Study, scenario, source: str | None) -> StudySolver | None:
