@@ -468,6 +468,7 @@ def bench_fuel_study(problems: Path, winds: int, masses: int, rounds: int) -> di
         "cold_points_ms_per_point": 1e3 * point_medians["cold"] / count,
         "warm_points_ms_per_point": 1e3 * point_medians["warm"] / count,
         "speedup": medians["cold"] / medians["warm"],
+        "speedup_pairs": [c / w for c, w in zip(times["cold"], times["warm"])],
         "speedup_points": point_medians["cold"] / point_medians["warm"],
         "cold_iterations_per_point": statistics.fmean(iterations["cold"]),
         "warm_iterations_per_point": statistics.fmean(iterations["warm"]),
@@ -838,7 +839,8 @@ def _print_fuel_study(fs: dict, row: str) -> None:
                      f"{fs['speedup_points']:.2f}x", ""))
     print(f"  Ipopt iterations a point: warm {fs['warm_iterations_per_point']:.1f}, cold {fs['cold_iterations_per_point']:.1f}; "
           f"{fs['warm_started_points']} points warm-started, {fs['warm_retried_points']} solved again cold; max fuel difference "
-          f"{fs['max_fuel_difference_kg']:.1e} kg; same statuses {fs['same_statuses']}; medians of {fs['rounds']} alternating rounds")
+          f"{fs['max_fuel_difference_kg']:.1e} kg; same statuses {fs['same_statuses']}; medians of {fs['rounds']} alternating rounds "
+          f"(whole-command pairs {min(fs['speedup_pairs']):.2f}-{max(fs['speedup_pairs']):.2f}x)")
 
 
 def _print_envelope(env: dict, row: str) -> None:

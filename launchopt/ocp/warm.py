@@ -103,9 +103,9 @@ class PointStarts:
     Attributes
     ----------
     started_from : int or None
-        Index of the neighbour the point's (last) solve started from; None: it started cold.
+        Index of the neighbour the point's warm solve started from; None: it started cold.
     retried_cold : bool
-        The warm-started solve failed (not proven infeasible) and the point was solved again cold.
+        The warm solve failed (not proven infeasible) and the point was solved again cold: the answer is that solve's.
     discarded_iterations : int
         Ipopt iterations of that failed solve (the result's ``iterations`` are the cold solve's).
     """
