@@ -53,7 +53,7 @@ IPOPT_LINEAR_SOLVER: dict[str, Any] = {"ipopt.mumps_permuting_scaling": 0, "ipop
 #: Ipopt options of a solver that starts from a neighbour's solution (:class:`NlpStart`): take the given
 #: multipliers (``warm_start_init_point``), start the barrier small (``mu_init``: the default 0.1 pushes a
 #: good point back into the interior) and move the start only 1e-6 off its bounds. Measured on min_fuel
-#: studies in BENCHMARKS.md ("Issue 17: min_fuel studies").
+#: studies in BENCHMARKS.md (issue 17, "min_fuel studies: ... warm starts adopted").
 IPOPT_WARM_START: dict[str, Any] = {
     "ipopt.warm_start_init_point": "yes",
     "ipopt.mu_init": 1e-3,

@@ -271,8 +271,8 @@ def study_from_dict(data: Any, source: str | None = None, default_name: str = "u
     return replace(study, warm_start=_warm_start(block.get("warm_start"), study, scenario, source))
 
 
-#: ``study.warm_start`` when not given, by task (others: False). Measured (BENCHMARKS.md, "Issue 17: min_fuel
-#: studies"): min_fuel 12.4 instead of 16.7 Ipopt iterations a point; min_launch_temperature with burners
+#: ``study.warm_start`` when not given, by task (others: False). Measured (BENCHMARKS.md, issue 17, "min_fuel studies: ... warm
+#: starts adopted"): min_fuel 12.4 instead of 16.7 Ipopt iterations a point; min_launch_temperature with burners
 #: 41.5 instead of 34.1, so it starts cold.
 DEFAULT_WARM_START = {"min_fuel": True}
 
