@@ -9,12 +9,10 @@ Public API::
 """
 
 import importlib
+import sys
+import types
 
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
-# Names that are also submodules are imported now: importing a submodule sets the package's
-# attribute of that name to the module, which a lazy function of the same name would lose to.
-from .optimize import optimize
-from .simulate import simulate
 
 #: Public names and the module each lives in, imported on first use (PEP 562): ``launchopt --help``
 #: and ``import launchopt.errors`` need not load CasADi, pint or matplotlib.
@@ -22,9 +20,22 @@ _LAZY = {
     "Model": ".model", "ModelOptions": ".model", "build_model": ".model",
     "Balloon": ".params", "Launch": ".params", "Method": ".params", "Scenario": ".params", "SimulationSettings": ".params",
     "Site": ".params", "Wind": ".params", "WindProfile": ".params",
-    "load_scenario": ".scenario", "simulate_many": ".studies",
+    "load_scenario": ".scenario", "optimize": ".optimize", "simulate": ".simulate", "simulate_many": ".studies",
     "GroundContact": ".trajectory", "SimulationStatus": ".trajectory", "Trajectory": ".trajectory",
 }
+#: Functions named like the submodule they live in: importing the submodule would set the package's
+#: attribute to the module (the import system does so on a submodule's first import); the function keeps it.
+_FUNCTIONS_NAMED_LIKE_MODULES = ("optimize", "simulate")
+
+
+class _Package(types.ModuleType):
+    def __setattr__(self, name, value):
+        if name in _FUNCTIONS_NAMED_LIKE_MODULES and isinstance(value, types.ModuleType):
+            return  # the submodule stays reachable as sys.modules["launchopt.<name>"]
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

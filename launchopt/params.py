@@ -30,7 +30,7 @@ from .errors import ParameterError, ParameterTypeError, brief, printable
 from .obstacles import ClearanceRequirement, Obstacle
 from .checks import interval_text
 from .registry import Fit, check_fields, choice, parameters, quantity, structured, whole
-from .settings import OptimizeSettings
+from .settings import Method, OptimizeSettings  # noqa: F401 - Method lives in settings (the CLI's --method needs no CasADi)
 from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_range, speed_samples, time_varying_range
 
 _damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
@@ -366,28 +366,6 @@ class Launch:
 
     def __post_init__(self):
         check_fields(self)
-
-
-class Method(str, Enum):
-    """Integration method of a simulation."""
-
-    CVODES = "cvodes"  #: SUNDIALS CVODES (BDF/Adams, adaptive), through CasADi
-    RK4 = "rk4"  #: classical fourth-order Runge-Kutta, fixed step
-    RK2 = "rk2"  #: second-order midpoint Runge-Kutta, fixed step (the paper's)
-    EULER = "euler"  #: forward Euler, fixed step
-
-    @classmethod
-    def parse(cls, value: "str | Method") -> "Method":
-        """Return the Method named ``value``; ValueError lists the valid names."""
-        if isinstance(value, Method):
-            return value
-        if not isinstance(value, str):
-            raise ParameterTypeError("method", f"expected one of {', '.join(m.value for m in cls)}, got {type(value).__name__} {brief(value)}")
-        try:
-            return cls(str(value).lower())
-        except ValueError:
-            valid = ", ".join(m.value for m in cls)
-            raise ParameterError("method", f"expected one of {valid}, got {value!r}") from None
 
 
 @dataclass(frozen=True)

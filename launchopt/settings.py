@@ -7,15 +7,37 @@ from enum import Enum
 from typing import TYPE_CHECKING
 
 from .checks import check_range
-from .errors import ParameterError
+from .errors import ParameterError, ParameterTypeError, brief
 
 if TYPE_CHECKING:  # the type only: launchopt.uncertainty is a leaf module, imported by the reader
     from .uncertainty import Uncertainty
 
-__all__ = ["Task", "OptimizeTask", "OptimizeSettings", "RobustMethod", "RobustSettings", "AUTO", "MIN_VERIFICATION_SAMPLES"]
+__all__ = ["Method", "Task", "OptimizeTask", "OptimizeSettings", "RobustMethod", "RobustSettings", "AUTO", "MIN_VERIFICATION_SAMPLES"]
 
 #: ``optimize.horizon: auto``: the flight lasts until the last obstacle is passed (plus ``tail``).
 AUTO = "auto"
+
+
+class Method(str, Enum):
+    """Integration method of a simulation."""
+
+    CVODES = "cvodes"  #: SUNDIALS CVODES (BDF/Adams, adaptive), through CasADi
+    RK4 = "rk4"  #: classical fourth-order Runge-Kutta, fixed step
+    RK2 = "rk2"  #: second-order midpoint Runge-Kutta, fixed step (the paper's)
+    EULER = "euler"  #: forward Euler, fixed step
+
+    @classmethod
+    def parse(cls, value: "str | Method") -> "Method":
+        """Return the Method named ``value``; ValueError lists the valid names."""
+        if isinstance(value, Method):
+            return value
+        if not isinstance(value, str):
+            raise ParameterTypeError("method", f"expected one of {', '.join(m.value for m in cls)}, got {type(value).__name__} {brief(value)}")
+        try:
+            return cls(str(value).lower())
+        except ValueError:
+            valid = ", ".join(m.value for m in cls)
+            raise ParameterError("method", f"expected one of {valid}, got {value!r}") from None
 
 
 class Task(str, Enum):

@@ -16,8 +16,7 @@ from typing import Sequence
 from .. import __version__
 from ..constants import FOOT, KNOT, ZERO_CELSIUS
 from ..errors import LaunchoptError, ParameterError, ScenarioError, SolverError
-from ..params import Method
-from ..settings import Task
+from ..settings import Method, Task
 
 EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE = 0, 1, 2, 3
 
@@ -35,6 +34,30 @@ carries its unit ("11 kn", "950 hPa", "108 degC"). See README.md.
 """
 
 
+class _Parser(argparse.ArgumentParser):
+    """A parser whose arguments may be added when it is used: ``arguments(parser)`` runs before its first parse.
+
+    ``launchopt --help`` lists every command by its help line, so the arguments of ``fit`` and
+    ``bench``, which need their packages (and so NumPy and CasADi), are added only when that command runs.
+    """
+
+    def __init__(self, *args, arguments=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._pending_arguments = arguments
+
+    def parse_known_args(self, args=None, namespace=None):
+        if self._pending_arguments is not None:
+            add, self._pending_arguments = self._pending_arguments, None
+            add(self)
+        return super().parse_known_args(args, namespace)
+
+
+def _bench_arguments(parser: argparse.ArgumentParser) -> None:
+    from .. import benchmarks
+
+    benchmarks.add_arguments(parser)
+
+
 def _output_arguments(command: argparse.ArgumentParser) -> None:
     """The output options simulate and optimize share: --force, --no-plots, --quiet."""
     command.add_argument("--force", action="store_true", help="replace an output directory that launchopt wrote, at the end, after success")
@@ -43,7 +66,7 @@ def _output_arguments(command: argparse.ArgumentParser) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="launchopt",
         description="Hot-air balloon launch in surface wind: simulate the liftoff (Daidzic's model) "
         "and report the safety figures.",
@@ -84,16 +107,14 @@ def _parser() -> argparse.ArgumentParser:
 
     cli_study.add_parser(commands)
     cli_fit.add_parser(commands)
-    bench = commands.add_parser(
+    commands.add_parser(
         "bench",
         help="benchmarks against SciPy peers (ratios measured in one run; needs scipy)",
         description="Time launchopt against SciPy peers on the same problems in one run and print the ratios "
         "(one launch vs solve_ivp, a 10,000-launch Monte Carlo, min_fuel vs SLSQP, a study with 2 workers vs 1). "
         "Full sizes take several minutes; see BENCHMARKS.md.",
+        arguments=_bench_arguments,
     )
-    from .. import benchmarks
-
-    benchmarks.add_arguments(bench)
     commands.add_parser(
         "schema",
         help="print the JSON Schema of scenario and study files (for editors: yaml-language-server)",

@@ -62,13 +62,25 @@ def _number(text: str) -> float:
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Add the ``fit`` subcommand to an ``argparse`` subparsers object; returns its parser."""
+    """Add the ``fit`` subcommand to an ``argparse`` subparsers object; returns its parser.
+
+    With launchopt's own parser class (:class:`launchopt.cli._Parser`) the arguments are added
+    when ``fit`` is parsed, not for ``launchopt --help``: their defaults need :mod:`launchopt.fit`.
+    """
+    kwargs = dict(help="estimate C_L, C_Dx, C_Dz, heat loss, wind ... from a flight log (CSV, GPX, IGC)",
+                  description=_DESCRIPTION, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    try:
+        return subparsers.add_parser("fit", arguments=_add_arguments, **kwargs)
+    except TypeError:  # a plain argparse parser: the arguments now
+        parser = subparsers.add_parser("fit", **kwargs)
+        _add_arguments(parser)
+        return parser
+
+
+def _add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``launchopt fit``."""
     from ..fit.parameters import DEFAULT_FREE
 
-    parser = subparsers.add_parser(
-        "fit", help="estimate C_L, C_Dx, C_Dz, heat loss, wind ... from a flight log (CSV, GPX, IGC)",
-        description=_DESCRIPTION, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
     parser.add_argument("log", metavar="LOG", help="flight log: .csv, .gpx or .igc")
     parser.add_argument("--scenario", metavar="FILE", required=True, help="scenario YAML of the launch (starting values, fixed parameters)")
     parser.add_argument("--out", metavar="DIR", required=True, help="output directory (created; must be new or empty unless --force)")
@@ -90,7 +102,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print nothing on success")
     parser.set_defaults(run=run)
-    return parser
 
 
 def _positive(value: float | None, option: str) -> None:
