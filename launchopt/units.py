@@ -1,10 +1,17 @@
-"""Unit strings at the edge: ``"11 kn"`` -> 5.658... (m/s), with pint.
+"""Unit strings at the edge: ``"11 kn"`` -> 5.658... (m/s), as pint reads them.
 
 This is the one place units are parsed. A plain number is taken as SI
 (temperatures in kelvin); a string is a number followed by a unit that pint
 understands (``"950 hPa"``, ``"1773 ft"``, ``"108 degC"``, ``"3000 m^3"``).
 Errors are :class:`ValueError` with a one-line message; the scenario layer
 adds the file and key path.
+
+The units scenarios use (:data:`_TABLE`: SI, knots, feet, hPa, inHg, degC, ...)
+and products, quotients and whole powers of them are read here, with the
+factors pint's default registry gives (the same floats, which
+tests/test_units_table.py checks against pint); anything else, and every
+error, goes to pint, whose registry (~0.3 s to import and build) is built
+once per process, the first time such a unit is met.
 
 What pint alone would get silently wrong is refused or converted here:
 
@@ -67,6 +74,72 @@ _YAML11_FORMS = (  # (pattern of the number's start, what it is)
     (re.compile(r"^[+-]?[0-9.]*[0-9]_"), "a number with underscores (YAML 1.1 reads 1_000 as 1000)"),
     (re.compile(r"^[+-]?0[0-9]+(?![0-9.eE])"), "an integer with a leading zero (YAML 1.1 reads 017 as octal 15)"),
 )
+
+
+_LENGTH, _MASS, _TIME, _TEMPERATURE = (1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)
+_SPEED, _PRESSURE, _FORCE, _ENERGY, _POWER, _FREQUENCY = (1, 0, -1, 0), (-1, 1, -2, 0), (1, 1, -2, 0), (2, 1, -2, 0), (2, 1, -3, 0), (0, 0, -1, 0)
+#: (names, factor to SI, dimension as exponents of (m, kg, s, K)) of the multiplicative units read
+#: without pint. Each factor is the float pint 0.25's default registry computes (so a foot is
+#: 0.30479999999999996 m, not 0.3048 m): a value read here is the very float pint would give.
+#: No angle (pint takes the radian as 1: rad/s, rpm and deg go to pint and the rules of _converted).
+_TABLE_GROUPS = (
+    (("m", "meter", "metre", "meters", "metres"), 1.0, _LENGTH),
+    (("km", "kilometer", "kilometre"), 1000.0, _LENGTH),
+    (("cm", "centimeter"), 0.01, _LENGTH),
+    (("mm", "millimeter"), 0.001, _LENGTH),
+    (("ft", "foot", "feet"), 0.30479999999999996, _LENGTH),
+    (("in", "inch"), 0.0254, _LENGTH),
+    (("yd", "yard"), 0.9144, _LENGTH),
+    (("mi", "mile"), 1609.344, _LENGTH),
+    (("nmi", "nautical_mile"), 1852.0, _LENGTH),
+    (("kg", "kilogram"), 1.0, _MASS),
+    (("g", "gram"), 0.001, _MASS),
+    (("t", "tonne"), 1000.0, _MASS),
+    (("lb", "lbs", "pound"), 0.4535923700000001, _MASS),
+    (("s", "sec", "second", "seconds"), 1.0, _TIME),
+    (("ms", "millisecond"), 0.001, _TIME),
+    (("min", "minute", "minutes"), 60.0, _TIME),
+    (("h", "hr", "hour", "hours"), 3600.0, _TIME),
+    (("K", "kelvin"), 1.0, _TEMPERATURE),  # in a compound unit; alone, see _ABSOLUTE_SCALES
+    (("kn", "kt", "knot", "knots"), 0.5144444444444445, _SPEED),
+    (("mph",), 0.44704, _SPEED),
+    (("kph",), 0.2777777777777778, _SPEED),
+    (("Pa", "pascal"), 1.0, _PRESSURE),
+    (("hPa", "hectopascal", "mbar", "millibar"), 100.0, _PRESSURE),
+    (("kPa", "kilopascal"), 1000.0, _PRESSURE),
+    (("MPa",), 1000000.0, _PRESSURE),
+    (("bar",), 100000.0, _PRESSURE),
+    (("atm",), 101325.0, _PRESSURE),
+    (("inHg", "inch_Hg"), 3386.3886403409997, _PRESSURE),
+    (("mmHg",), 133.322387415, _PRESSURE),
+    (("torr",), 133.32236842105263, _PRESSURE),
+    (("psi",), 6894.7572931683635, _PRESSURE),
+    (("N", "newton"), 1.0, _FORCE),
+    (("kN",), 1000.0, _FORCE),
+    (("J", "joule"), 1.0, _ENERGY),
+    (("kJ", "kilojoule"), 1000.0, _ENERGY),
+    (("MJ", "megajoule"), 1000000.0, _ENERGY),
+    (("W", "watt"), 1.0, _POWER),
+    (("kW", "kilowatt"), 1000.0, _POWER),
+    (("MW", "megawatt"), 1000000.0, _POWER),
+    (("L", "l", "liter", "litre"), 0.0010000000000000002, (3, 0, 0, 0)),
+    (("Hz", "hertz"), 1.0, _FREQUENCY),
+)
+_TABLE = {name: (factor, dimension) for names, factor, dimension in _TABLE_GROUPS for name in names}
+#: An absolute temperature alone: pint's name of the scale, and K = value * scale + offset as pint computes it.
+_ABSOLUTE_SCALES = {
+    **dict.fromkeys(("K", "kelvin"), ("kelvin", 1.0, 0.0)),
+    **dict.fromkeys(("degC", "°C", "celsius", "degreeC", "degree_Celsius"), ("degree_Celsius", 1, 273.15)),
+    **dict.fromkeys(("degF", "°F", "fahrenheit", "degreeF", "degree_Fahrenheit"), ("degree_Fahrenheit", 0.5555555555555556, 255.37222222222223)),
+}
+#: A temperature difference alone: pint's name of the unit (a key of _DIFFERENCE_SCALES).
+_DIFFERENCE_NAMES = {
+    **{alias: name for alias, (name, _, _) in _ABSOLUTE_SCALES.items()},
+    **dict.fromkeys(("delta_degC", "delta_degreeC", "delta_celsius", "delta_degree_Celsius"), "delta_degree_Celsius"),
+    **dict.fromkeys(("delta_degF", "delta_degreeF", "delta_fahrenheit", "delta_degree_Fahrenheit"), "delta_degree_Fahrenheit"),
+}
+_TOKEN = re.compile(r"[A-Za-z_]+|[0-9]+|\*\*|[*/^()-]")
+_TOKENS = re.compile(r"(?:\s*(?:[A-Za-z_]+|[0-9]+|\*\*|[*/^()-]))+\s*")
 
 
 @functools.lru_cache(maxsize=1)
@@ -134,6 +207,9 @@ def _parse_string(text: str, unit: str, what: str, example: str, difference: boo
         if unit:
             raise ValueError(f"expected {what} with its unit, such as {example}, got {shown} (a plain number, unquoted, is SI: {unit})")
         return magnitude
+    known = _from_table(magnitude, unit_text, unit, difference)
+    if known is not None:
+        return known
     import pint
 
     try:
@@ -146,6 +222,70 @@ def _parse_string(text: str, unit: str, what: str, example: str, difference: boo
         return _converted(quantity, unit, shown)
     except pint.DimensionalityError as exc:
         raise ValueError(f"expected {what} such as {example}, got {shown} ({quantity.dimensionality})") from exc
+
+
+def _from_table(magnitude: float, unit_text: str, unit: str, difference: bool) -> float | None:
+    """``magnitude`` ``unit_text`` in ``unit`` if the table reads it and it is of the dimension asked for, else None (pint decides)."""
+    if unit == "K":
+        if difference:
+            name = _DIFFERENCE_NAMES.get(unit_text)
+            return None if name is None else magnitude * _DIFFERENCE_SCALES[name]
+        scale = _ABSOLUTE_SCALES.get(unit_text)
+        if scale is None:
+            return None
+        return magnitude if scale[0] == "kelvin" else magnitude * scale[1] + scale[2]
+    given, wanted = _table_unit(unit_text), _table_unit(unit) if unit else (1.0, (0, 0, 0, 0))
+    if given is None or wanted is None or given[1] != wanted[1]:
+        return None
+    return magnitude * (given[0] / wanted[0])
+
+
+@functools.lru_cache(maxsize=256)
+def _table_unit(text: str) -> tuple[float, tuple[int, ...]] | None:
+    """(factor to SI, dimension) of a product, quotient and whole powers of table units, or None.
+
+    The grammar is pint's for these strings: ``*`` and ``/`` from left to right (``J/kg/K`` is
+    J/(kg K)), ``^`` or ``**`` with a whole exponent binding tighter, parentheses, ``1/s``.
+    Anything else (implicit products ``kg m``, other numbers, unknown names) is None.
+    """
+    if _TOKENS.fullmatch(text) is None:
+        return None
+    try:
+        value, rest = _product(_TOKEN.findall(text))
+    except (IndexError, KeyError, ValueError):  # ran out of tokens, a name not in the table, a bad exponent
+        return None
+    return None if rest else value
+
+
+def _product(tokens: list[str]):
+    """``power (('*' | '/') power)*`` -> ((factor, dimension), the tokens after it)."""
+    (factor, dimension), tokens = _power(tokens)
+    while tokens and tokens[0] in ("*", "/"):
+        divide = tokens[0] == "/"
+        (other, other_dimension), tokens = _power(tokens[1:])
+        factor = factor / other if divide else factor * other
+        dimension = tuple(a - b if divide else a + b for a, b in zip(dimension, other_dimension))
+    return (factor, dimension), tokens
+
+
+def _power(tokens: list[str]):
+    """``(name | '1' | '(' product ')') [('^' | '**') ['-'] digits]`` -> ((factor, dimension), the tokens after it)."""
+    head, tokens = tokens[0], tokens[1:]
+    if head == "(":
+        (factor, dimension), tokens = _product(tokens)
+        if tokens[0] != ")":
+            raise ValueError("unbalanced parenthesis")
+        tokens = tokens[1:]
+    else:
+        factor, dimension = (1.0, (0, 0, 0, 0)) if head == "1" else _TABLE[head]
+    if tokens and tokens[0] in ("^", "**"):
+        negative = tokens[1] == "-"
+        digits, tokens = tokens[1 + negative], tokens[2 + negative:]
+        if not digits.isdigit():
+            raise ValueError("expected a whole exponent")
+        exponent = -int(digits) if negative else int(digits)
+        factor, dimension = factor**exponent, tuple(exponent * d for d in dimension)
+    return (factor, dimension), tokens
 
 
 def _refused_form(text: str) -> str | None:
