@@ -139,7 +139,6 @@ _DIFFERENCE_NAMES = {
     **dict.fromkeys(("delta_degF", "delta_degreeF", "delta_fahrenheit", "delta_degree_Fahrenheit"), "delta_degree_Fahrenheit"),
 }
 _TOKEN = re.compile(r"[A-Za-z_]+|[0-9]+|\*\*|[*/^()-]")
-_TOKENS = re.compile(r"(?:\s*(?:[A-Za-z_]+|[0-9]+|\*\*|[*/^()-]))+\s*")
 
 
 @functools.lru_cache(maxsize=1)
@@ -248,11 +247,12 @@ def _table_unit(text: str) -> tuple[float, tuple[int, ...]] | None:
     J/(kg K)), ``^`` or ``**`` with a whole exponent binding tighter, parentheses, ``1/s``.
     Anything else (implicit products ``kg m``, other numbers, unknown names) is None.
     """
-    if _TOKENS.fullmatch(text) is None:
+    tokens = _TOKEN.findall(text)
+    if "".join(tokens) != "".join(text.split()):  # a character that is no token (linear: no regex backtracking)
         return None
     try:
-        value, rest = _product(_TOKEN.findall(text))
-    except (IndexError, KeyError, ValueError):  # ran out of tokens, a name not in the table, a bad exponent
+        value, rest = _product(tokens)
+    except (IndexError, KeyError, ValueError, OverflowError):  # out of tokens, a name not in the table, a bad or huge exponent
         return None
     return None if rest else value
 

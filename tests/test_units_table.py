@@ -193,7 +193,7 @@ def test_compound_table_units_are_pints_value(unit_text, magnitude):
     assert magnitude * factor == pytest.approx(expected, rel=COMPOUND_RTOL, abs=0.0)
 
 
-@pytest.mark.parametrize("text", ["kg m", "m2", "2/s", "m^x", "m^2.5", "(m", "m)", "m//s", "kg*", "", "Kg", "KN", "°C", "rad/s", "deg*m", "rpm", "degC*m"])
+@pytest.mark.parametrize("text", ["kg m", "k g", "m2", "2/s", "km^99999", "a" * 5000 + "!", "m^x", "m^2.5", "(m", "m)", "m//s", "kg*", "", "Kg", "KN", "°C", "rad/s", "deg*m", "rpm", "degC*m"])
 def test_the_table_leaves_to_pint_what_it_does_not_read(text):
     assert units._table_unit(text) is None
 
