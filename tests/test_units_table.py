@@ -128,11 +128,16 @@ def _example_values(node):
 
 EXAMPLES = sorted({" ".join(text.split(None, 1)) for path in ROOT.glob("problems/*.yaml") for text in _example_values(yaml.safe_load(path.read_text()))
                    if units._NUMBER.match(text) and units._NUMBER.match(text).group(2)})
-WRITTEN = sorted(_written_unit_strings([*ROOT.glob("problems/*.yaml"), ROOT / "README.md", *ROOT.glob("tests/**/*.py"), *ROOT.glob("tests/**/*.yaml")]))
+
+
+
+_PROJECT_FILES = [*ROOT.glob("problems/*.yaml"), ROOT / "README.md", *ROOT.glob("tests/**/*.py"), *ROOT.glob("tests/**/*.yaml")]
+#: Angles and prose that pint reads as units ("3 points") left out.
+WRITTEN = sorted(text for text in _written_unit_strings(_PROJECT_FILES) if _si_key(text) is not None)
 
 
 def test_the_project_writes_many_unit_strings():
-    assert len(WRITTEN) > 100  # the extraction works (about 450 when written)
+    assert len(WRITTEN) > 100  # the extraction works (about 780 when written)
     for text in ("11 kn", "950 hPa", "1773 ft", "108 degC", "3000 m^3", "2 W/(m^2*K)/(m/s)"):
         assert text in WRITTEN
 
@@ -140,8 +145,6 @@ def test_the_project_writes_many_unit_strings():
 @pytest.mark.parametrize("text", WRITTEN)
 def test_every_written_unit_string_is_pints_value(text):
     key = _si_key(text)
-    if key is None:
-        pytest.skip("not a dimension of a scenario key, or an angle (pint's rules: tests/test_units.py)")
     unit_text = text.partition(" ")[2]
     if key == "K" and units._ABSOLUTE_SCALES.get(unit_text) is None and unit_text not in ("K", "kelvin"):
         with pytest.raises(ValueError):  # delta_degC, degR, mK ...: refused as an absolute temperature, as before
