@@ -130,7 +130,6 @@ EXAMPLES = sorted({" ".join(text.split(None, 1)) for path in ROOT.glob("problems
                    if units._NUMBER.match(text) and units._NUMBER.match(text).group(2)})
 
 
-
 _PROJECT_FILES = [*ROOT.glob("problems/*.yaml"), ROOT / "README.md", *ROOT.glob("tests/**/*.py"), *ROOT.glob("tests/**/*.yaml")]
 #: Angles and prose that pint reads as units ("3 points") left out.
 WRITTEN = sorted(text for text in _written_unit_strings(_PROJECT_FILES) if _si_key(text) is not None)
