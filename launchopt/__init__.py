@@ -29,6 +29,8 @@ _FUNCTIONS_NAMED_LIKE_MODULES = ("optimize", "simulate")
 
 
 class _Package(types.ModuleType):
+    """This package: ``launchopt.simulate`` and ``launchopt.optimize`` stay the functions, however imported."""
+
     def __setattr__(self, name, value):
         if name in _FUNCTIONS_NAMED_LIKE_MODULES and isinstance(value, types.ModuleType):
             return  # the submodule stays reachable as sys.modules["launchopt.<name>"]

@@ -1,4 +1,8 @@
-"""Settings of the optimisation tasks (the ``optimize:`` block of a scenario), in SI."""
+"""Settings of the optimisation tasks (the ``optimize:`` block of a scenario), in SI, and the integration methods.
+
+:class:`Method` lives here, not in :mod:`launchopt.params`, so that the command line's parser
+(the choices of ``--method``) needs neither CasADi nor NumPy; ``launchopt.params.Method`` is this class.
+"""
 
 from __future__ import annotations
 
