@@ -33,6 +33,7 @@ import numpy as np
 from . import registry
 from . import wind as wind_profiles
 from .atmosphere import air_density
+from .compiled import evaluate
 from .params import Balloon, Burners, Distortion, Ground, Launch, Scenario, Site, Thermal, ThermalModel, Wind, WindProfile
 
 __all__ = ["ModelOptions", "Model", "build_model", "model_options", "STATE_NAMES", "CLOCK", "CONTROL_NAMES", "OUTPUT_NAMES"]
@@ -201,6 +202,16 @@ class Model:
         probe[self.state_index("Tg")] = 373.15  # any positive temperature; w does not depend on it
         return float(self.outputs(probe, 0.0, p)[self.output_names.index("wind_speed")])
 
+    def release_wind_speeds(self, heights, p: np.ndarray) -> np.ndarray:
+        """:meth:`wind_speed` of N launches at once (one mapped call): ``heights`` a number or N of them, ``p`` N x n_parameters. [m/s]"""
+        p = np.atleast_2d(np.asarray(p, dtype=float))
+        count = p.shape[0]
+        probe = np.zeros((count, self.n_states))
+        probe[:, self.state_index("z")] = heights
+        probe[:, self.state_index("Tg")] = 373.15  # as wind_speed: w does not depend on it
+        (outputs,) = evaluate(_mapped_outputs(self.outputs, count), probe.T, np.zeros((self.n_controls, count)), p.T)
+        return outputs[self.output_names.index("wind_speed")]
+
     def scenario_initial_state(self, scenario: Scenario) -> np.ndarray:
         """State vector at release of a scenario (wind taken at the release height)."""
         p = self.parameters(scenario)
@@ -225,6 +236,11 @@ class Model:
         if any(np.ndim(value) for value in columns):
             return np.column_stack(np.broadcast_arrays(*(np.asarray(value, dtype=float) for value in columns)))
         return np.array(columns, dtype=float)
+
+
+@functools.lru_cache(maxsize=32)
+def _mapped_outputs(outputs: ca.Function, count: int) -> ca.Function:
+    return outputs.map(count)
 
 
 @dataclass(frozen=True)

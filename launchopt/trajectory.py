@@ -41,6 +41,9 @@ class GroundContact:
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:
+    """A read-only float copy of ``array``; a float array that is read-only already is kept as it is (no copy)."""
+    if isinstance(array, np.ndarray) and array.dtype == np.float64 and not array.flags.writeable:
+        return array
     array = np.array(array, dtype=float)
     array.setflags(write=False)
     return array

@@ -40,12 +40,17 @@ from ..compiled import evaluate
 from ..model import ModelOptions, build_model
 from .span import passing_end
 
-__all__ = ["STRIDE", "stacked_grid", "stacked_flights", "cubic_resample"]
+__all__ = ["STRIDE", "STACK", "stacked_grid", "stacked_flights", "cubic_resample"]
 
 #: Output steps between two samples reported by cvodes (the rest are interpolated).
 STRIDE = 5
-#: Reported samples integrated per cvodes call (flights that end at a distance stop between calls).
-_CHUNK = 200
+#: Launches integrated together. Smaller stacks step less often (each at the pace of its own hardest
+#: launch, at a tolerance scaled by 1/sqrt(STACK)), larger ones share the per-step plumbing: 200 launches
+#: of the issue-17 envelope over 10 s took 0.013 s in stacks of 25 or 50, 0.015 s in stacks of 100 and
+#: 0.021 s as one stack.
+STACK = 32
+#: Reported samples integrated per cvodes call (5 s): a stack's flights that end at a distance stop between calls.
+_CHUNK = 100
 _MAX_NUM_STEPS = 200000
 
 
@@ -97,24 +102,25 @@ def _weights(positions: np.ndarray) -> np.ndarray:
 def cubic_resample(coarse: np.ndarray, stride: int) -> np.ndarray:
     """Samples ``stride`` times denser: the cubic through the four nearest coarse samples (the ends one-sided).
 
-    ``coarse`` is (K + 1) x states, K >= 3 intervals; the result
-    (K * stride + 1) x states holds the coarse samples exactly at every
-    ``stride``-th place.
+    ``coarse`` is (..., K + 1, states), K >= 3 intervals (leading axes: launches);
+    the result (..., K * stride + 1, states) holds the coarse samples exactly at
+    every ``stride``-th place.
     """
-    samples, states = coarse.shape
+    *lead, samples, states = coarse.shape
     intervals = samples - 1
     if stride == 1:
         return coarse.copy()
     if intervals < 3:
         raise ValueError(f"cubic_resample needs at least 3 intervals, got {intervals}")
     weights = _stencils(stride)  # 3 x stride x 4: the first interval, the inner ones, the last
-    windows = np.lib.stride_tricks.sliding_window_view(coarse, 4, axis=0)  # (K - 2) x states x 4: nodes w ... w + 3
-    fine = np.empty((intervals * stride + 1, states))
+    windows = np.lib.stride_tricks.sliding_window_view(coarse, 4, axis=-2)  # (..., K - 2, states, 4): nodes w ... w + 3
+    fine = np.empty((*lead, intervals * stride + 1, states))
     # interval k uses the nodes k - 1 ... k + 2 (window k - 1), shifted inwards at the two ends
-    fine[stride : (intervals - 1) * stride] = np.matmul(windows, weights[1].T).transpose(0, 2, 1).reshape(-1, states)
-    fine[:stride] = (windows[0] @ weights[0].T).T
-    fine[(intervals - 1) * stride : intervals * stride] = (windows[-1] @ weights[2].T).T
-    fine[-1] = coarse[-1]
+    inner = np.matmul(windows, weights[1].T)  # (..., K - 2, states, stride)
+    fine[..., stride : (intervals - 1) * stride, :] = np.swapaxes(inner, -1, -2).reshape(*lead, -1, states)
+    fine[..., :stride, :] = np.swapaxes(windows[..., 0, :, :] @ weights[0].T, -1, -2)
+    fine[..., (intervals - 1) * stride : intervals * stride, :] = np.swapaxes(windows[..., -1, :, :] @ weights[2].T, -1, -2)
+    fine[..., -1, :] = coarse[..., -1, :]
     return fine
 
 
@@ -135,9 +141,29 @@ def stacked_flights(options: ModelOptions, x0: np.ndarray, p: np.ndarray, h: flo
     ``ix``); the integration stops once every launch has ended or the
     ``n_steps`` are flown (``passed[j]`` False for a launch that had not
     passed by then). CasADi's RuntimeError passes through.
+
+    The launches are integrated in stacks of :data:`STACK` neighbours in
+    input order (the last one padded with copies of its last launch), each
+    stack until its own launches have ended.
     """
-    count = len(x0)
     x0, p = np.asarray(x0, dtype=float), np.asarray(p, dtype=float)
+    count = len(x0)
+    size = min(STACK, count)
+    samples: list[np.ndarray] = []
+    passed = np.ones(count, bool)
+    for start in range(0, count, size):
+        rows = np.minimum(np.arange(start, start + size), count - 1)  # the last stack padded with its last launch
+        distances = None if until is None else (np.asarray(until[0], dtype=float)[rows], until[1])
+        found, ok = _stack(options, x0[rows], p[rows], h, n_steps, rtol, atol, distances, ix)
+        kept = min(size, count - start)
+        samples.extend(found[:kept])
+        passed[start : start + kept] = ok[:kept]
+    return samples, passed
+
+
+def _stack(options, x0, p, h, n_steps, rtol, atol, until, ix) -> tuple[list[np.ndarray], np.ndarray]:
+    """:func:`stacked_flights` of one stack, in one cvodes run (restarted every :data:`_CHUNK` reports)."""
+    count = len(x0)
     stride = STRIDE if n_steps >= 3 * STRIDE else 1
     coarse_steps = n_steps // stride
     pieces, state, done = [x0[:, None, :]], x0, 0
@@ -161,10 +187,10 @@ def stacked_flights(options: ModelOptions, x0: np.ndarray, p: np.ndarray, h: flo
         (flat,) = evaluate(stacked_grid(options, count, remainder, rtol, atol), state.T, p.T, h)
         rest = flat.reshape(count, -1, remainder).transpose(0, 2, 1)
     samples, passed = [], np.ones(count, bool)
+    dense = cubic_resample(coarse, stride) if coarse.shape[1] > 3 else coarse  # the stack at once
     for j in range(count):
         last = coarse.shape[1] - 1 if coarse_ends[j] < 0 else int(coarse_ends[j])
-        piece = coarse[j, : max(last, 3) + 1]
-        fine = cubic_resample(piece, stride) if len(piece) > 3 else piece
+        fine = dense[j, : stride * last + 1]
         if remainder and coarse_ends[j] < 0:
             fine = np.vstack([fine, rest[j]])
         if until is not None:

@@ -120,7 +120,8 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
     """The verdicts of launches of one model and span that clear everything in the air; None for the rest."""
     model = build_model(options)
     p = np.array([model.parameters(s) for s in scenarios])
-    x0 = np.array([model.scenario_initial_state(s) for s in scenarios])
+    winds = model.release_wind_speeds(np.array([s.launch.height for s in scenarios]), p)
+    x0 = np.array([model.initial_state(s.launch, w) for s, w in zip(scenarios, winds)])
     h = duration / n_steps
     ix, iz = model.state_index("x"), model.state_index("z")
     until = (np.array([s.end_distance for s in scenarios], dtype=float), tail) if auto else None
@@ -136,8 +137,10 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
             verdicts.append(None)
             continue
         t = h * np.arange(len(states))
+        t.setflags(write=False)
+        states.setflags(write=False)  # a view of this stack's samples, which nothing else holds: kept without a copy
         trajectory = Trajectory(
-            t=t, states=states, controls=np.zeros((len(t), model.n_controls)), outputs=partial(_outputs, options, states, p[j]),
+            t=t, states=states, controls=np.broadcast_to(0.0, (len(t), model.n_controls)), outputs=partial(_outputs, options, states, p[j]),
             state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
             message=completed_message(scenario), closed_form=partial(_closed_forms, scenario, options, p[j]),

@@ -447,12 +447,7 @@ def _initial_states(model, launch, p: np.ndarray) -> np.ndarray:
 
     ``launch``: the points' launch section, its fields numbers or arrays (one entry a point).
     """
-    count = p.shape[0]
-    probe = np.zeros((count, model.n_states))
-    probe[:, model.state_index("z")] = launch.height
-    probe[:, model.state_index("Tg")] = 373.15  # as Model.wind_speed: w does not depend on it
-    (outputs,) = evaluate(_mapped_outputs(model, count), probe.T, np.zeros((model.n_controls, count)), p.T)
-    return model.initial_state(launch, outputs[model.output_names.index("wind_speed")])
+    return model.initial_state(launch, model.release_wind_speeds(launch.height, p))
 
 
 @functools.lru_cache(maxsize=32)
