@@ -84,7 +84,6 @@ class _Point:
     spec: Any  #: the task's Specification (one flight)
     model: Any
     p: np.ndarray
-    x0: np.ndarray  #: release state; its T_g is the decision
     low: float  #: ambient [K]
     span: Any
 
@@ -140,7 +139,7 @@ def _point(spec, index: int) -> _Point:
     flight = spec.flights[0]
     model = build_model(model_options(flight.scenario))
     p = model.parameters(flight.scenario)
-    return _Point(index, spec, model, p, model.scenario_initial_state(flight.scenario), flight.scenario.site.temperature,
+    return _Point(index, spec, model, p, flight.scenario.site.temperature,
                   flight_span(flight.scenario, flight.clearance))
 
 
@@ -170,7 +169,10 @@ class _Batch:
         self.ix, self.iz, self.ivz, self.itg = (model.state_index(n) for n in ("x", "z", "vz", "Tg"))
         self.n_controls = model.n_controls
         self.p = np.array([point.p for point in points])
-        self.x0 = np.array([point.x0 for point in points])
+        # the release states (their T_g is the decision), the winds at release in one mapped call
+        launches = [point.flight.scenario.launch for point in points]
+        winds = model.release_wind_speeds(np.array([launch.height for launch in launches]), self.p)
+        self.x0 = np.array([model.initial_state(launch, wind) for launch, wind in zip(launches, winds)])
         counts = len(points[0].flight.clearance.obstacles)
         self.profiles = []
         for j in range(counts):
