@@ -18,13 +18,13 @@ from .fixed_step import EULER, MIDPOINT, RK4, Tableau, contact_substeps, rk_step
 from .flight import flight, grid_function, ground_substeps, integrate, interpreted_grid, step_controls, step_function
 from .methods import METHODS, FixedStep, integrator
 from .adaptive import Adaptive
-from .packed import PACK, integrate_packs, mapped_grid, sample_grid
+from .packed import PACK, available_cpus, integrate_packs, mapped_grid, sample_grid, thread_budget
 from .span import crossing_time, passing_end
 from .summary import SUMMARY_FIELDS, flight_summary, quadratic_peaks
 
 __all__ = [
     "METHODS", "FixedStep", "Adaptive", "integrator", "Tableau", "EULER", "MIDPOINT", "RK4", "rk_step", "tableau_step",
     "contact_substeps", "step_function", "interpreted_grid", "grid_function", "integrate", "flight", "step_controls",
-    "ground_substeps", "PACK", "sample_grid", "mapped_grid", "integrate_packs", "EVENT_TIME_TOLERANCE", "contact_steps",
+    "ground_substeps", "PACK", "available_cpus", "thread_budget", "sample_grid", "mapped_grid", "integrate_packs", "EVENT_TIME_TOLERANCE", "contact_steps",
     "locate_contacts", "SUMMARY_FIELDS", "flight_summary", "quadratic_peaks", "crossing_time", "passing_end",
 ]

@@ -11,6 +11,7 @@ of a launch one contiguous row. Timings: BENCHMARKS.md.
 from __future__ import annotations
 
 import functools
+import os
 
 import casadi as ca
 import numpy as np
@@ -21,10 +22,26 @@ from ..params import Method
 from .fixed_step import contact_parts, contact_select
 from .methods import integrator
 
-__all__ = ["PACK", "sample_grid", "mapped_grid", "integrate_packs"]
+__all__ = ["PACK", "sample_grid", "mapped_grid", "integrate_packs", "available_cpus", "thread_budget"]
 
 #: Launches integrated together in one grid Function.
 PACK = 4
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity), else the machine's count."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
+
+
+def thread_budget(reserve: int = 0) -> int:
+    """Threads a batch may use: this process's CPUs less ``reserve`` (at least 1); 1 in a study's worker
+    process (``OMP_NUM_THREADS=1`` there: the workers share the CPUs)."""
+    if os.environ.get("OMP_NUM_THREADS", "").strip() == "1":
+        return 1
+    return max(1, available_cpus() - reserve)
 
 
 @functools.lru_cache(maxsize=16)

@@ -28,7 +28,6 @@ horizon, or its values make no valid scenario (neither is shown to clear).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, replace
 from typing import Mapping
 
@@ -36,7 +35,7 @@ import numpy as np
 
 from ..compiled import compiler_available, evaluate, jit_setting
 from ..errors import ParameterError
-from ..integrate import PACK, integrate_packs, mapped_grid, step_controls
+from ..integrate import PACK, integrate_packs, mapped_grid, step_controls, thread_budget
 from ..model import build_model, model_options
 from ..params import Burn, Method, Scenario
 from ..uncertainty import scenario_at
@@ -160,14 +159,8 @@ class Launches:
 
 
 def _threads() -> int:
-    """One fewer than this process's CPUs (at least 1), and 1 in a study's worker process (OMP_NUM_THREADS=1 there)."""
-    if os.environ.get("OMP_NUM_THREADS", "").strip() == "1":
-        return 1
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        cpus = os.cpu_count() or 1
-    return max(1, cpus - 1)
+    """One fewer than this process's CPUs (at least 1), and 1 in a study's worker process."""
+    return thread_budget(1)
 
 
 def _use_jit(jit: bool | None) -> bool:

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from typing import Any, Iterator, Mapping, Protocol, Sequence
 
 from ..errors import LaunchoptError, ScenarioError, SolverError
+from ..integrate.packed import available_cpus  # noqa: F401 - studies import it from here
 from ..scenario import scenario_from_dict
 from .keys import apply_inputs
 from .results import flatten, make_row
@@ -48,14 +49,6 @@ _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 NO_WORKER_TIMEOUT = 60.0
 
 __all__ = ["available_cpus", "NO_WORKER_TIMEOUT", "WarmStartPlan", "ChunkJob", "PointResult", "ExecutionError", "SchedulerAddressError", "evaluate_point", "run_chunk", "Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor"]
-
-
-def available_cpus() -> int:
-    """CPUs this process may run on (its affinity), else the machine's count."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return os.cpu_count() or 1
 
 
 class ExecutionError(LaunchoptError, RuntimeError):
