@@ -50,15 +50,7 @@ def interleaved_medians(functions: dict, rounds: int) -> dict[str, float]:
     means a change of the machine's speed during the run (steal time on a
     virtual machine, another job) affects both alike.
     """
-    for function in functions.values():
-        function()
-    times: dict[str, list[float]] = {name: [] for name in functions}
-    for _ in range(rounds):
-        for name, function in functions.items():
-            start = time.perf_counter()
-            function()
-            times[name].append(time.perf_counter() - start)
-    return {name: statistics.median(values) for name, values in times.items()}
+    return {name: statistics.median(values) for name, values in interleaved_times(functions, rounds).items()}
 
 
 def median_time(function, repeats: int) -> float:
