@@ -142,13 +142,14 @@ def stacked_flights(options: ModelOptions, x0: np.ndarray, p: np.ndarray, h: flo
     ``n_steps`` are flown (``passed[j]`` False for a launch that had not
     passed by then). CasADi's RuntimeError passes through.
 
-    The launches are integrated in stacks of :data:`STACK` neighbours in
-    input order (the last one padded with copies of its last launch), each
-    stack until its own launches have ended.
+    The launches are integrated in stacks of at most :data:`STACK`
+    neighbours in input order, of one size (the last one padded with copies
+    of its last launch: one built integrator), each stack until its own
+    launches have ended.
     """
     x0, p = np.asarray(x0, dtype=float), np.asarray(p, dtype=float)
     count = len(x0)
-    size = min(STACK, count)
+    size = -(-count // -(-count // STACK))  # stacks of at most STACK, as equal as they go
     samples: list[np.ndarray] = []
     passed = np.ones(count, bool)
     for start in range(0, count, size):

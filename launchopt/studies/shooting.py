@@ -402,23 +402,31 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
     order = sorted(prepared)
     try:
         roots, grounds = _roots([prepared[i] for i in order], None)
-        started = time.perf_counter()
-        verifications = _verifications([prepared[i] for i in order], roots)
-        share = (time.perf_counter() - started) / max(1, len(order))
     except Exception as exc:  # noqa: BLE001 - the batch failed: every point of it is a failed row, as evaluate_point makes it
-        roots, grounds, verifications, share = [], {}, [], 0.0
+        roots, grounds = [], {}
         for i in order:
             failed[i] = _exception_row(exc)
     solved = {i: (k, root) for k, (i, root) in enumerate(zip(order, roots))}
     position = 0
     for size in sizes:
         chunk = []
+        # the chunk's answers verified together (a chunk's re-simulated flights held at a time, not the study's)
+        members = [index for index in indices[position : position + size] if index in solved]
+        started = time.perf_counter()
+        try:
+            verified = dict(zip(members, _verifications([prepared[i] for i in members], [solved[i][1] for i in members])))
+        except Exception as exc:  # noqa: BLE001 - as below: these points' rows fail, the study goes on
+            verified = {}
+            for index in members:
+                failed[index] = _exception_row(exc)
+                del solved[index]
+        share = (time.perf_counter() - started) / max(1, len(members))
         for index in indices[position : position + size]:
             started = time.perf_counter()
             if index in solved:
                 k, root = solved[index]
                 try:
-                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k), verifications[k])), False
+                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k), verified.get(index))), False
                 except Exception as exc:  # noqa: BLE001 - one point's failure must not lose the study
                     outcome, internal = _exception_row(exc)
                 spent = seconds[index] + root.seconds + share + time.perf_counter() - started
