@@ -116,13 +116,14 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     current, active = x0.copy(), np.ones(count, bool)
     end, passed = np.full(count, grid.steps), np.zeros(count, bool)
     done = 0
-    mapped = mapped_grid(grid.options, Method.RK4, chunk, grid.packs, grid.jit, min(grid.threads, grid.packs), grid.zeros, PACK)
     size = grid.packs * PACK
     while active.any() and done < grid.steps:
         rows = np.nonzero(active)[0]
+        packs = _packs_for(rows.size, grid.packs)
+        mapped = mapped_grid(grid.options, Method.RK4, chunk, packs, grid.jit, min(grid.threads, packs), grid.zeros, PACK)
         piece = np.full((count, n_states, chunk), np.nan)
-        states = np.concatenate([integrate_packs(mapped, grid.packs, current[part], controls, p[part], grid.step, PACK)
-                                 for part in np.array_split(rows, -(-rows.size // size))])
+        states = np.concatenate([integrate_packs(mapped, packs, current[part], controls, p[part], grid.step, PACK)
+                                 for part in np.array_split(rows, -(-rows.size // (packs * PACK)))])
         piece[rows] = states[:, :, 1:]
         pieces.append(piece)
         current[rows] = states[:, :, -1]
@@ -137,6 +138,15 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     if not grid.auto:
         passed = ~np.isfinite(grid.end_distance) | (np.nanmax(states[:, ix, :], axis=1) > grid.end_distance)
     return Flights(states, grid.step, end, passed)
+
+
+def _packs_for(launches: int, most: int) -> int:
+    """Packs of the map that flies ``launches`` (the group's ``most`` packs for a full batch): the least power of two
+    that holds them, at most ``most``. A map per count costs its build (~ms, once per process); padding a
+    few flights, still flying (the calm ones of an envelope fly the whole 600 s) to a full batch's packs
+    cost a full batch's arithmetic at every chunk."""
+    need = -(-launches // PACK)
+    return min(most, 1 << max(0, need - 1).bit_length())
 
 
 def _passing_ends(x: np.ndarray, step: float, distance: float, tail: float) -> tuple[np.ndarray, np.ndarray]:
