@@ -138,8 +138,22 @@ class PointResult:
     internal_error: bool = False
 
 
-def _failure(status: str, exc: BaseException | str) -> dict[str, Any]:
+def failed_outcome(status: str, exc: BaseException | str) -> dict[str, Any]:
+    """A point's result dict for a failure: ``status`` and the message, no summary."""
     return {"success": False, "status": status, "message": str(exc), "summary": {}}
+
+
+def exception_outcome(exc: Exception) -> tuple[dict[str, Any], bool]:
+    """The failed result of a point's task that raised ``exc``, and whether it is a bug (``internal_error``).
+
+    A solver failure keeps the solver's status; a launchopt error, a ValueError or an
+    ArithmeticError is ``error``; anything else ``internal_error``, with the exception's type.
+    """
+    if isinstance(exc, SolverError):
+        return failed_outcome(exc.status or "solver_error", exc), False
+    if isinstance(exc, (LaunchoptError, ValueError, ArithmeticError)):
+        return failed_outcome("error", f"{type(exc).__name__}: {exc}"), False
+    return failed_outcome("internal_error", f"{type(exc).__name__}: {exc}"), True
 
 
 def evaluate_point(job: ChunkJob, index: int, inputs: Mapping[str, Any]) -> PointResult:
@@ -154,18 +168,13 @@ def evaluate_point(job: ChunkJob, index: int, inputs: Mapping[str, Any]) -> Poin
     try:
         scenario = scenario_from_dict(apply_inputs(job.base, inputs), source=job.source, default_name=f"point {index}")
     except ScenarioError as exc:
-        result = _failure("invalid_scenario", exc)
+        result = failed_outcome("invalid_scenario", exc)
     else:
         view = _warm_view(job.warm_start, index, inputs)
         try:
             result = _run_task(job, scenario, view)
-        except SolverError as exc:
-            result = _failure(exc.status or "solver_error", exc)
-        except (LaunchoptError, ValueError, ArithmeticError) as exc:
-            result = _failure("error", f"{type(exc).__name__}: {exc}")
         except Exception as exc:  # noqa: BLE001 - one point's bug must not lose the study; it is flagged and reported
-            result = _failure("internal_error", f"{type(exc).__name__}: {exc}")
-            internal = True
+            result, internal = exception_outcome(exc)
     flat = flatten(result.get("summary") or {})
     events = {name: (EVENTS[name].test(flat) if result.get("success") else None) for name in job.events}
     row = make_row(index, inputs, result, events)

@@ -116,7 +116,6 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     current, active = x0.copy(), np.ones(count, bool)
     end, passed = np.full(count, grid.steps), np.zeros(count, bool)
     done = 0
-    size = grid.packs * PACK
     while active.any() and done < grid.steps:
         rows = np.nonzero(active)[0]
         packs = _packs_for(rows.size, grid.packs)

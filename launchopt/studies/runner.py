@@ -319,7 +319,7 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
     bar = Progress(len(study), reused, progress, study.name, failed=sum(row.get("success") != "True" for row in rows.values()))
     last_write = time.monotonic()
     if shooting:
-        from .shooting import shooting_results
+        from .shooting_rows import shooting_results
 
         stream = shooting_results(study, missing, sizes)
     else:

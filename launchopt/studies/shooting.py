@@ -23,12 +23,13 @@ the tail; or the fixed horizon). Every point of a study is solved at once:
    be within :data:`TOLERANCE` (else the point is solved again at half the step);
 4. **verification**: every answer is re-simulated by the optimisation's own
    verification (:func:`launchopt.ocp.verify.verify_launch`, cvodes at tight
-   tolerance) before it is called a success; a batch's answers together
-   (:func:`launchopt.ocp.verify_many.verify_launches`: one stacked cvodes run,
+   tolerance) before it is called a success; many answers together
+   (:func:`launchopt.ocp.verify_many.verify_launches`: stacked cvodes runs,
    each launch at verify_launch's tolerance; a failure verified again alone).
 
 The results are :class:`~launchopt.ocp.OptimizationResult` summaries with the
-NLP path's statuses and messages, and ``solver: shooting``.
+NLP path's statuses and messages, and ``solver: shooting``; a study's rows
+are :func:`launchopt.studies.shooting_rows.shooting_results`.
 """
 
 from __future__ import annotations
@@ -36,12 +37,12 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
 from ..compiled import compiler_available, jit_setting
-from ..errors import LaunchoptError, ParameterError, ScenarioError, SolverError
+from ..errors import ParameterError, ScenarioError
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..ocp.driver import diagnose, not_reached_result
@@ -51,17 +52,13 @@ from ..ocp.solution import celsius
 from ..ocp.tasks import release_temperature_task
 from ..ocp.verify import Verification, verify_launch
 from ..ocp.verify_many import verify_launches
-from ..scenario import scenario_from_dict
 from ..settings import OptimizeSettings
 from .bracket import Brackets
-from .execute import PointResult, available_cpus
+from .execute import available_cpus
 from ..integrate import PACK
 from .flights import Grid, clearance_margins, fly
-from .keys import apply_inputs
-from .results import flatten, make_row
-from .tasks import EVENTS
 
-__all__ = ["TOLERANCE", "STEP", "solve", "shooting_results"]
+__all__ = ["TOLERANCE", "STEP", "solve"]
 
 #: Each answer is within this of the root of the clearance (the bracket's width). [K]
 TOLERANCE = 1e-4
@@ -369,86 +366,3 @@ def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[in
             grounds[k] = _result(ground_point, ground_root, verification=verification)
             roots[k].seconds += ground_root.seconds
     return roots, grounds
-
-
-def _failure(status: str, message: str) -> dict[str, Any]:
-    return {"success": False, "status": status, "message": message, "summary": {}}
-
-
-def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[list[PointResult]]:
-    """Compute the study's points ``indices`` by shooting; yield their results in chunks of ``sizes``.
-
-    Every failure is a row, as :func:`launchopt.studies.execute.evaluate_point`
-    makes it: an invalid point ``invalid_scenario``, a solver failure its
-    status, an unexpected exception ``internal_error`` (flagged).
-    """
-    events = (study.event,) if study.event else tuple(study.task.events)
-    base = study.point_base()
-    prepared: dict[int, _Point] = {}
-    failed: dict[int, tuple[dict, bool]] = {}
-    seconds: dict[int, float] = {}
-    for index in indices:
-        started = time.perf_counter()
-        try:
-            scenario = scenario_from_dict(apply_inputs(base, study.points[index]), source=study.source, default_name=f"point {index}")
-        except ScenarioError as exc:
-            failed[index] = (_failure("invalid_scenario", str(exc)), False)
-        else:
-            try:
-                prepared[index] = replace(_prepare(scenario), index=index)
-            except Exception as exc:  # noqa: BLE001 - as evaluate_point: a failed row, a bug flagged
-                failed[index] = _exception_row(exc)
-        seconds[index] = time.perf_counter() - started
-    order = sorted(prepared)
-    try:
-        roots, grounds = _roots([prepared[i] for i in order], None)
-    except Exception as exc:  # noqa: BLE001 - the batch failed: every point of it is a failed row, as evaluate_point makes it
-        roots, grounds = [], {}
-        for i in order:
-            failed[i] = _exception_row(exc)
-    solved = {i: (k, root) for k, (i, root) in enumerate(zip(order, roots))}
-    position = 0
-    for size in sizes:
-        chunk = []
-        # the chunk's answers verified together (a chunk's re-simulated flights held at a time, not the study's)
-        members = [index for index in indices[position : position + size] if index in solved]
-        started = time.perf_counter()
-        try:
-            verified = dict(zip(members, _verifications([prepared[i] for i in members], [solved[i][1] for i in members])))
-        except Exception as exc:  # noqa: BLE001 - as below: these points' rows fail, the study goes on
-            verified = {}
-            for index in members:
-                failed[index] = _exception_row(exc)
-                del solved[index]
-        share = (time.perf_counter() - started) / max(1, len(members))
-        for index in indices[position : position + size]:
-            started = time.perf_counter()
-            if index in solved:
-                k, root = solved[index]
-                try:
-                    outcome, internal = _outcome(_result(prepared[index], root, grounds.get(k), verified.get(index))), False
-                except Exception as exc:  # noqa: BLE001 - one point's failure must not lose the study
-                    outcome, internal = _exception_row(exc)
-                spent = seconds[index] + root.seconds + share + time.perf_counter() - started
-            else:
-                (outcome, internal), spent = failed[index], seconds[index]
-            flat = flatten(outcome.get("summary") or {})
-            answers = {name: (EVENTS[name].test(flat) if outcome.get("success") else None) for name in events}
-            chunk.append(PointResult(index, make_row(index, study.points[index], outcome, answers), spent, internal))
-        position += size
-        yield chunk
-
-
-def _outcome(result: OptimizationResult) -> dict[str, Any]:
-    """A task's result dict (:mod:`launchopt.studies.tasks`) of a shooting answer."""
-    summary = {**result.summary(), "solver": "shooting"}
-    return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}
-
-
-def _exception_row(exc: Exception) -> tuple[dict[str, Any], bool]:
-    """The failed row of an exception and whether it is a bug, as evaluate_point classifies them."""
-    if isinstance(exc, SolverError):
-        return _failure(exc.status or "solver_error", str(exc)), False
-    if isinstance(exc, (LaunchoptError, ValueError, ArithmeticError)):
-        return _failure("error", f"{type(exc).__name__}: {exc}"), False
-    return _failure("internal_error", f"{type(exc).__name__}: {exc}"), True
