@@ -146,3 +146,65 @@ def test_verify_launches_with_burns_or_other_models_verifies_them_alone():
         assert batch.clears == alone.clears and batch.message.split("(")[0][:40] == alone.message.split("(")[0][:40]
     with pytest.raises(ValueError, match="one clearance"):
         verify_launches(scenarios, clearances[:2], limits)
+
+
+# --- a property: any wind, obstacle, horizon and release ------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@st.composite
+def flights_to_verify(draw):
+    """Random launches as the optimisation flies them: profiles, gusts, turbulence, obstacles, horizons, releases."""
+    from launchopt.studies import shooting
+
+    data = read_yaml(PROBLEMS / "powerline_min_temperature.yaml")
+    speed = draw(st.floats(3.0, 8.5))
+    profile = draw(st.sampled_from(["uniform", "power_law", "linear", "table"]))
+    data["wind"] = {"speed": speed, "profile": profile}
+    if profile == "power_law":
+        data["wind"]["exponent"] = draw(st.floats(0.05, 0.3))
+    elif profile == "linear":
+        data["wind"]["gradient"] = draw(st.floats(0.0, 0.02))  # at most ~50 m/s at the 2-km ceiling
+    elif profile == "table":
+        data["wind"] = {"profile": "table", "heights": [0.0, 10.0, 40.0], "speeds": [speed, speed + draw(st.floats(0.0, 3.0)), speed + 3.0]}
+    if draw(st.booleans()):
+        data["wind"]["gusts"] = [{"start": draw(st.floats(0.0, 10.0)), "duration": draw(st.floats(2.0, 15.0)),
+                                  "amplitude": draw(st.floats(-2.0, 2.0))}]
+    if draw(st.booleans()):
+        data["wind"]["turbulence"] = {"intensity": draw(st.floats(0.1, 1.0)), "length_scale": 100.0, "seed": draw(st.integers(0, 9))}
+    data["balloon"]["inert_mass"] = draw(st.floats(680.0, 860.0))
+    kind = draw(st.sampled_from(["line", "block", "terrain"]))
+    distance, height = draw(st.floats(60.0, 200.0)), draw(st.floats(4.0, 22.0))
+    if kind == "terrain":
+        data["obstacles"] = [{"name": "ridge", "type": "terrain", "distances": [distance * 0.4, distance, distance + 30.0],
+                              "heights": [0.0, height * 0.7, height]}]
+    else:
+        data["obstacles"] = [{"name": kind, "distance": distance, "width": 0.0 if kind == "line" else draw(st.floats(5.0, 40.0)),
+                              "height": height}]
+    data["optimize"]["horizon"] = draw(st.sampled_from(["auto", 60.0, 45.03]))
+    data["optimize"]["tail"] = draw(st.sampled_from([0.0, 3.0]))
+    if draw(st.booleans()):
+        data["thermal"] = {"model": "open_envelope", "heat_loss_coefficient": draw(st.floats(0.0, 8.0))}
+    data["launch"]["height"] = draw(st.sampled_from([0.0, 0.0, 2.0]))
+    data["launch"]["envelope_temperature"] = draw(st.floats(360.0, 393.0))
+    return shooting._prepare(scenario_from_dict(data)).flight.scenario
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(st.lists(flights_to_verify(), min_size=1, max_size=3))
+def test_verify_launches_agrees_with_verify_launch_on_random_flights(scenarios):
+    clearances = [s.clearance for s in scenarios]
+    limits = [393.15] * len(scenarios)
+    for scenario, clearance, batch in zip(scenarios, clearances, verify_launches(scenarios, clearances, limits)):
+        alone = verify_launch(scenario, clearance, 393.15)
+        assert batch.clears == alone.clears, (batch.message, alone.message)
+        assert batch.continued_from == alone.continued_from
+        for b, a in zip(batch.checks, alone.checks):
+            assert (b.name, b.passed) == (a.name, a.passed)
+            if a.achieved is not None and math.isfinite(a.achieved):
+                # two cvodes runs at rtol 1e-10 (Adams in stacks, BDF restarted every 6 s alone): their global
+                # errors over a minute reach ~3e-8 relative (2.1e-6 m at 65 m measured), hence rel 1e-7
+                assert b.achieved == pytest.approx(a.achieved, rel=1e-7, abs=HEIGHT_AGREEMENT)
+        assert len(batch.t) == len(alone.t)
