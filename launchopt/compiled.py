@@ -155,6 +155,12 @@ def evaluate(function: ca.Function, *args) -> list[np.ndarray]:
         out = np.empty((cols, rows))
         outputs.append(out)
         buffer.set_res(i, memoryview(out))
-    trigger()
+    try:
+        trigger()
+    except RuntimeError as exc:
+        from .errors import reraise_interrupt  # errors imports nothing of launchopt
+
+        reraise_interrupt(exc)
+        raise
     del buffer, keep
     return [out.T for out in outputs]

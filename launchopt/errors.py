@@ -90,3 +90,36 @@ class SolverError(LaunchoptError, RuntimeError):
     def __init__(self, message: str, status: str | None = None):
         super().__init__(message if status is None else f"{message} (status: {status})")
         self.status = status
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C (``launchopt study`` saves its rows and says terminated)."""
+
+
+#: The interrupts a signal handler of the command raised, latest last (see :func:`reraise_interrupt`).
+_SIGNALLED: list[type[KeyboardInterrupt]] = []
+
+
+def note_interrupt(kind: type[KeyboardInterrupt]) -> None:
+    """Record that a signal handler is raising ``kind`` (:func:`reraise_interrupt` reads it)."""
+    _SIGNALLED.append(kind)
+
+
+def clear_interrupts() -> None:
+    """Forget the interrupts noted (a command's signal handling has ended)."""
+    _SIGNALLED.clear()
+
+
+def reraise_interrupt(exc: BaseException) -> None:
+    """Raise again, as the KeyboardInterrupt (or :class:`Terminated`) it was, an interrupt CasADi reported as an error.
+
+    A Ctrl-C or SIGTERM that arrives while CasADi evaluates (an integrator's
+    right-hand side, a compiled grid) is raised inside CasADi's call; CasADi
+    turns it into a RuntimeError ("... KeyboardInterrupt ..."), which a caller
+    would otherwise take for a solver failure and go on. Call this first in
+    every ``except RuntimeError`` around CasADi; it returns if ``exc`` is not
+    an interrupt.
+    """
+    if _SIGNALLED or "KeyboardInterrupt" in str(exc):
+        kind = _SIGNALLED[-1] if _SIGNALLED else KeyboardInterrupt
+        raise kind() from exc

@@ -23,7 +23,7 @@ import numpy as np
 
 from .analysis import closed_forms
 from .compiled import evaluate
-from .errors import SolverError
+from .errors import SolverError, reraise_interrupt
 from .integrate import contact_steps, flight, ground_substeps, locate_contacts, step_controls, step_function
 from .integrate import grid_function, integrate, interpreted_grid  # noqa: F401 - launchopt.benchmarks imports them from here
 from .model import ModelOptions, build_model, model_options
@@ -120,6 +120,7 @@ def _integrated(launch: _Launch, substeps: int) -> tuple[np.ndarray, bool]:
         return flight(launch.options, launch.method, launch.x0, launch.controls, launch.p, launch.h, rtol=settings.rtol,
                       atol=settings.atol, substeps=substeps, until=until)
     except RuntimeError as exc:
+        reraise_interrupt(exc)
         reason = next((line for line in str(exc).splitlines() if "returned" in line), str(exc).splitlines()[-1])
         raise SolverError(f"scenario {scenario.name!r}: {launch.method.value} integration failed: {reason.strip()}",
                           status="integrator_error") from exc

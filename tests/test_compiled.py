@@ -196,3 +196,43 @@ def test_bench_command_refuses_a_json_path_that_is_a_folder(tmp_path):
     result = subprocess.run([sys.executable, "-m", "launchopt", "bench", "--quick", "--json", str(tmp_path)],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "is a folder" in result.stderr
+
+
+def test_an_interrupt_inside_casadi_comes_back_as_an_interrupt():
+    """CasADi turns an exception raised during its evaluation into a RuntimeError naming it; a Ctrl-C or SIGTERM
+    must come out as itself (a study then stops and says so), any other error stays a RuntimeError."""
+    import casadi as ca
+
+    from launchopt.compiled import evaluate
+    from launchopt.errors import Terminated, clear_interrupts, note_interrupt, reraise_interrupt
+    from launchopt.studies.execute import exception_outcome
+
+    class Raising(ca.Callback):
+        def __init__(self, kind):
+            ca.Callback.__init__(self)
+            self.kind = kind
+            self.construct(f"raising_{kind.__name__}", {})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def eval(self, arg):
+            raise self.kind()
+
+    with pytest.raises(KeyboardInterrupt):
+        evaluate(Raising(KeyboardInterrupt), 1.0)
+    with pytest.raises(RuntimeError, match="ValueError"):
+        evaluate(Raising(ValueError), 1.0)
+    with pytest.raises(KeyboardInterrupt):  # a study point's failure classification does not swallow it either
+        exception_outcome(RuntimeError("rhs failed: KeyboardInterrupt"))
+    assert exception_outcome(RuntimeError("CV_CONV_FAILURE"))[0]["status"] == "internal_error"
+    note_interrupt(Terminated)  # what the study command's SIGTERM handler does
+    try:
+        with pytest.raises(Terminated):
+            reraise_interrupt(RuntimeError("rhs failed"))
+    finally:
+        clear_interrupts()
+    reraise_interrupt(RuntimeError("rhs failed"))  # no interrupt noted, none named: returns

@@ -139,3 +139,36 @@ def test_a_worker_dies_with_its_parent_even_before_its_first_chunk():
         probe += "value = ctypes.c_int(); ctypes.CDLL(None).prctl(2, ctypes.byref(value), 0, 0, 0); print(value.value)"  # PR_GET_PDEATHSIG
         shown = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
         assert shown.stdout.strip() == str(int(signal.SIGKILL))
+
+
+def test_sigterm_during_a_shooting_study_ends_it_and_it_resumes(tmp_path):
+    """A shooting study spends its time inside CasADi (the batch grid, the stacked cvodes verification); a
+    signal raised there comes back from CasADi as a RuntimeError, which must not pass for a solver failure."""
+    from launchopt.scenario import read_yaml
+
+    data = read_yaml(Path(__file__).resolve().parents[1] / "problems" / "study_launch_envelope.yaml")
+    data["study"]["grid"] = {"wind.speed": {"start": "9 kn", "stop": "16 kn", "num": 40},
+                             "balloon.inert_mass": {"start": "700 kg", "stop": "850 kg", "num": 25}}
+    study_file = tmp_path / "envelope.yaml"
+    study_file.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "launchopt", "study", str(study_file), "--out", str(out), "--workers", "1",
+                                "--no-plots", "--quiet"], stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and process.poll() is None and not (out / "study.json").exists():
+            time.sleep(0.01)
+        time.sleep(0.3)  # into the bracketing: compiled grids and cvodes
+        assert process.poll() is None, "the study ended before it was signalled: make it longer"
+        process.send_signal(signal.SIGTERM)
+        stderr = process.communicate(timeout=60)[1]
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 143, stderr[-2000:]
+    assert "Traceback" not in stderr and "right-hand side routine failed" not in stderr
+    resumed = subprocess.run([sys.executable, "-m", "launchopt", "study", str(study_file), "--out", str(out), "--workers", "1",
+                              "--no-plots", "--quiet", "--resume"], capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    rows = _rows(out)
+    assert len(rows) == 1000 and all(row["status"] == "success" for row in rows)

@@ -15,7 +15,7 @@ import re
 import sys
 from pathlib import Path
 
-from ..errors import LaunchoptError, ScenarioError, SolverError
+from ..errors import LaunchoptError, ScenarioError, SolverError, reraise_interrupt
 
 __all__ = ["add_parser", "run"]
 
@@ -179,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
         _say("error: ", exc)
         return EXIT_BAD_INPUT
     except RuntimeError as exc:  # CasADi evaluation errors
+        reraise_interrupt(exc)
         _say("solver failure: ", exc)
         return EXIT_FAILURE
     except OSError as exc:

@@ -21,6 +21,8 @@ import signal
 import sys
 import time
 
+from ..errors import Terminated, clear_interrupts, note_interrupt
+
 __all__ = ["add_parser", "run"]
 
 EXIT_OK, EXIT_NOT_SUCCESSFUL, EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 3, 130, 143
@@ -97,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"launchopt: failure: {exc}", file=sys.stderr)
         return EXIT_FAILURE
     except KeyboardInterrupt as exc:
-        return _interrupted(args, terminated=isinstance(exc, _Terminated))
+        return _interrupted(args, terminated=isinstance(exc, Terminated))
     except LaunchoptError as exc:
         print(f"launchopt: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -153,17 +155,14 @@ def _interrupted(args: argparse.Namespace, terminated: bool) -> int:
     return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread like Ctrl-C (the study saves its rows and says interrupted)."""
-
-
 @contextlib.contextmanager
 def _terminate_as_interrupt():
-    """While running, SIGTERM raises :class:`_Terminated` (once; a second one is ignored during the cleanup)."""
+    """While running, SIGTERM raises :class:`~launchopt.errors.Terminated` (once; a second one is ignored during the cleanup)."""
 
     def handler(signum, frame):
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        raise _Terminated
+        note_interrupt(Terminated)  # raised inside a CasADi call, it comes back as a RuntimeError: reraise_interrupt
+        raise Terminated
 
     try:
         previous = signal.signal(signal.SIGTERM, handler)
@@ -174,6 +173,7 @@ def _terminate_as_interrupt():
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        clear_interrupts()
 
 
 def format_report(report, seconds: float) -> str:

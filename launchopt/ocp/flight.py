@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..errors import SolverError
+from ..errors import SolverError, reraise_interrupt
 from ..integrate import flight
 from ..model import ModelOptions, build_model
 from ..params import Method
@@ -75,6 +75,7 @@ def free_flight(
         states, _ = flight(options, Method.CVODES, initial_state, np.asarray(controls, dtype=float), parameters, h,
                            rtol=float(rtol), atol=float(atol))
     except RuntimeError as exc:
+        reraise_interrupt(exc)
         raise SolverError(f"free flight: cvodes failed: {exc}", status="integrator_error") from exc
     if not np.all(np.isfinite(states)):
         raise SolverError("free flight: non-finite states", status="non_finite")

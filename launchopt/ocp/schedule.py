@@ -29,7 +29,7 @@ import numpy as np
 
 from ..analysis import closed_forms
 from ..compiled import evaluate
-from ..errors import SolverError
+from ..errors import SolverError, reraise_interrupt
 from ..model import ModelOptions, build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import Burners, Method, Scenario
@@ -194,6 +194,7 @@ def simulate_schedule(scenario: Scenario, schedule: BurnerSchedule, *, step: flo
         try:
             piece = integrate(options, Method.CVODES, state, controls, p, h, rtol, atol)
         except RuntimeError as exc:
+            reraise_interrupt(exc)
             raise SolverError(f"re-simulation of the burner schedule failed in {schedule.edges[k]:.3f}-{schedule.edges[k + 1]:.3f} s",
                               status="integrator_error") from exc
         if not np.all(np.isfinite(piece)):

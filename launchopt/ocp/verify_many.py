@@ -33,6 +33,7 @@ import numpy as np
 
 from ..analysis import closed_forms
 from ..compiled import evaluate
+from ..errors import reraise_interrupt
 from ..integrate.stacked import stacked_flights
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
@@ -127,7 +128,8 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
     until = (np.array([s.end_distance for s in scenarios], dtype=float), tail) if auto else None
     try:
         samples, passed = stacked_flights(options, x0, p, h, n_steps, rtol=rtol, atol=atol, until=until, ix=ix)
-    except RuntimeError:
+    except RuntimeError as exc:
+        reraise_interrupt(exc)
         return [None] * len(scenarios)  # each verified alone: its failure reported as verify_launch reports it
     verdicts: list[Verification | None] = []
     for j, scenario in enumerate(scenarios):

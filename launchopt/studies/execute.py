@@ -36,7 +36,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Iterator, Mapping, Protocol, Sequence
 
-from ..errors import LaunchoptError, ScenarioError, SolverError
+from ..errors import LaunchoptError, ScenarioError, SolverError, reraise_interrupt
 from ..integrate.packed import available_cpus  # noqa: F401 - studies import it from here
 from ..scenario import scenario_from_dict
 from .keys import apply_inputs
@@ -148,7 +148,12 @@ def exception_outcome(exc: Exception) -> tuple[dict[str, Any], bool]:
 
     A solver failure keeps the solver's status; a launchopt error, a ValueError or an
     ArithmeticError is ``error``; anything else ``internal_error``, with the exception's type.
+    A Ctrl-C or SIGTERM that CasADi reported as an error is raised again (:func:`~launchopt.errors.reraise_interrupt`).
     """
+    if isinstance(exc, SolverError) and isinstance(exc.__cause__, RuntimeError):
+        reraise_interrupt(exc.__cause__)
+    if isinstance(exc, RuntimeError):
+        reraise_interrupt(exc)
     if isinstance(exc, SolverError):
         return failed_outcome(exc.status or "solver_error", exc), False
     if isinstance(exc, (LaunchoptError, ValueError, ArithmeticError)):
