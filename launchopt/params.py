@@ -29,9 +29,9 @@ from .contact import damping_ratio_for_restitution
 from .errors import ParameterError, ParameterTypeError, brief, printable
 from .obstacles import ClearanceRequirement, Obstacle
 from .checks import interval_text
-from .registry import Fit, check_fields, choice, parameters, quantity, structured, whole
+from .registry import Fit, check_fields, choice, fields_pass, parameters, quantity, structured, whole
 from .settings import Method, OptimizeSettings  # noqa: F401 - Method lives in settings (the CLI's --method needs no CasADi)
-from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_range, speed_samples, time_varying_range
+from .wind import MAX_WIND_SPEED, Wind, WindProfile, speed_columns, speed_range, speed_samples, time_varying_range
 
 _damping_ratio = functools.lru_cache(maxsize=256)(damping_ratio_for_restitution)
 
@@ -367,6 +367,11 @@ class Launch:
     def __post_init__(self):
         check_fields(self)
 
+    @classmethod
+    def passing(cls, changed) -> np.ndarray | None:
+        """``__post_init__`` on many launches at once (field -> values): True where one passes; False is no verdict."""
+        return fields_pass(cls, changed)
+
 
 @dataclass(frozen=True)
 class SimulationSettings:
@@ -478,6 +483,9 @@ class Scenario:
     #: those that read a section it changes: launchopt.studies.points).
     CHECKS = ("_check_name", "_check_plan", "_check_bounds")
 
+    #: Checks of CHECKS that have a twin judging many points at once (simulate_many: launchopt.studies.points).
+    CHECKS_ON_COLUMNS = {"_check_bounds": "_bounds_pass"}
+
     def __post_init__(self):
         for check in self.CHECKS:
             getattr(self, check)()
@@ -512,6 +520,33 @@ class Scenario:
                 f"expected an envelope temperature at or above ambient ({site.temperature:.2f} K), "
                 f"got {launch.envelope_temperature:.2f} K",
             )
+
+    def _bounds_pass(self) -> np.ndarray | bool | None:
+        """:meth:`_check_bounds` on many points at once: the scenario's wind and launch fields arrays (an entry a point).
+
+        True where every bound holds, with a margin of 1e-9 relative where a
+        profile's function of numpy may differ from the scalar's in the last
+        bit (:func:`launchopt.wind.speed_columns`). False is no verdict: that
+        point is checked by :meth:`_check_bounds`, which gives the message.
+        None: not judged here (gusts, turbulence, a release height or a
+        profile that varies per point): every point is checked one by one.
+        """
+        wind, launch, site, distortion = self.wind, self.launch, self.site, self.distortion
+        release, ceiling = launch.height, _ceiling(launch, self.simulation)
+        if wind.gusts or wind.turbulence is not None or np.ndim(release) or np.ndim(ceiling) or ceiling < release:
+            return None
+        speeds = speed_columns(wind, release, ceiling)
+        if speeds is None:
+            return None
+        margin = 1.0 - 1e-9
+        least, greatest = speeds.min(axis=0), speeds.max(axis=0)
+        # _largest_slip's max(speeds) - min(speeds) of (least, greatest, 0, ground speed), point by point
+        largest_slip = (np.maximum(np.maximum(least, greatest), np.maximum(0.0, launch.ground_speed))
+                        - np.minimum(np.minimum(least, greatest), np.minimum(0.0, launch.ground_speed)))
+        with np.errstate(invalid="ignore"):
+            return ((np.abs(speeds).max(axis=0) <= margin * MAX_WIND_SPEED)
+                    & (distortion.volume_loss_per_slip * largest_slip <= margin * 0.5)
+                    & (launch.envelope_temperature >= site.temperature))
 
     def _check_name(self) -> None:
         name = self.name

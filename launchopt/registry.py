@@ -33,7 +33,7 @@ from typing import Any, Callable, Iterator
 from .checks import check_range, check_whole, interval_text
 from .errors import ParameterError
 
-__all__ = ["Fit", "Parameter", "quantity", "whole", "choice", "structured", "parameter", "parameters", "required", "check_fields", "fit_bounds"]
+__all__ = ["Fit", "Parameter", "quantity", "whole", "choice", "structured", "parameter", "parameters", "required", "check_fields", "fields_pass", "fit_bounds"]
 
 #: Key of the field metadata holding the Parameter.
 META = "launchopt"
@@ -194,6 +194,30 @@ def check_fields(instance) -> None:
         if type(value) is float and (low < value if low_open else low <= value) and (value < high if high_open else value <= high):
             continue
         spec.check(name, value)
+
+
+def fields_pass(cls: type, columns) -> "np.ndarray | None":
+    """:func:`check_fields`' fast path on many instances at once: True where every given field passes it.
+
+    ``columns`` maps field names of ``cls`` to arrays of floats (an entry an
+    instance; the fields not given are taken to pass, as the base's do). The
+    same comparisons with the same bounds; False (not a verdict: check that
+    instance with :func:`check_fields`, which names the field) wherever the
+    fast path would not decide: outside the range, NaN, a field without a
+    finite numeric range. None for a name that is not a declared field.
+    """
+    import numpy as np  # the registry itself needs no numpy
+
+    plan = {row[0]: row for row in (_PLANS.get(cls) or _plan(cls))}
+    passing = None
+    for name, values in columns.items():
+        if name not in plan:
+            return None
+        _, low, high, low_open, high_open, _ = plan[name]
+        values = np.asarray(values, dtype=float)
+        ok = ((low < values) if low_open else (low <= values)) & ((values < high) if high_open else (values <= high))
+        passing = ok if passing is None else passing & ok
+    return passing
 
 
 #: Per class: (name, low, high, low_open, high_open, Parameter) of its declared fields, for check_fields.

@@ -191,10 +191,19 @@ def _simulate_one_by_one(points: Points, rows: list, method: Method, columns: di
             _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
 
 
-def _views(points: Points, rows: list, indices, columns: dict) -> dict[int, View]:
-    """The valid points among ``indices`` as views; the invalid ones recorded in ``columns``."""
+def _views(points: Points, rows: list, indices, columns: dict, table: np.ndarray | None = None) -> dict[int, View]:
+    """The valid points among ``indices`` as views; the invalid ones recorded in ``columns``.
+
+    With ``table`` (``rows`` as an array), the points that pass every check judged on arrays at once
+    (:meth:`Points.passing`) are built without checking each again; the others one by one.
+    """
     views: dict[int, View] = {}
-    for i in indices:
+    indices = list(indices)
+    passing = points.passing(table[indices]) if table is not None and indices else np.zeros(len(indices), bool)
+    for i, passes in zip(indices, passing.tolist()):
+        if passes:
+            views[i] = points.trusted(rows[i])
+            continue
         try:
             views[i] = points.point(rows[i])
         except ParameterError as exc:
@@ -424,7 +433,7 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
         for start in range(0, count, batch_size):
             began = time.thread_time()
             works = [(work, *plan.grid(work), plan.stepper(work))
-                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values)]
+                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns, table), columns, values)]
             balance.prepare += time.thread_time() - began
             for work, grid, packs, stepper in works:
                 here = pool is None or not balance.summarise_there()

@@ -92,10 +92,14 @@ class Points:
         self.section_fields = {section: _init_fields(getattr(base, section)) for section in self.sections}
         self.scenario_fields = _init_fields(base)
         cls = type(base)
-        self.checks = tuple(check for check in (getattr(cls, name) for name in cls.CHECKS) if reads(check, base) & set(self.sections))
+        self.check_names = tuple(name for name in cls.CHECKS if reads(getattr(cls, name), base) & set(self.sections))
+        self.checks = tuple(getattr(cls, name) for name in self.check_names)
         # per changed section: its class, the base's fields, and (position in a point's values, field name) of its changed fields
         self._sections = [(section, type(getattr(base, section)), self.section_fields[section],
                            [(k, name) for k, (s, name) in enumerate(self.fields) if s == section]) for section in self.sections]
+        # trusted() sets a section's init fields; a class with other fields (set by its __post_init__) or slots is always checked
+        self._trustable = all(all(f.init for f in dataclasses.fields(cls)) and not hasattr(cls, "__slots__")
+                              for _, cls, _, _ in self._sections)
 
     def point(self, values) -> View:
         """The point as a view of the base; raises ParameterError for an invalid one."""
@@ -111,6 +115,52 @@ class Points:
             scenario.__dict__.update(parts)
             for check in self.checks:
                 check(scenario)
+        return View(self.base, parts)
+
+    def passing(self, values: np.ndarray) -> np.ndarray:
+        """Which points pass every check :meth:`point` runs, judged at once on the points' values as arrays.
+
+        ``values`` is points x keys. Each changed section's class's
+        ``passing`` (its ``__post_init__`` on arrays: the same rules and
+        bounds, e.g. :meth:`launchopt.params.Launch.passing`) and the twin of
+        each of Scenario's checks run (``Scenario.CHECKS_ON_COLUMNS``), on
+        :meth:`columns`. True: the point passes them (build it with
+        :meth:`trusted`). False is no verdict: :meth:`point` checks it and
+        raises with the message of its first failing check. Every point is
+        False where a section or a check has no such twin, or a section
+        sets fields in its ``__init__`` that :meth:`trusted` would not.
+        """
+        count = values.shape[0]
+        passing = np.ones(count, bool)
+        for section, cls, _, changed in self._sections:
+            rule = getattr(cls, "passing", None)
+            verdict = rule({name: values[:, k] for k, name in changed}) if rule is not None and self._trustable else None
+            if verdict is None:
+                return np.zeros(count, bool)
+            passing &= verdict
+        if self.check_names and passing.any():
+            view = self.columns(values)
+            for name in self.check_names:
+                twin = type(self.base).CHECKS_ON_COLUMNS.get(name)
+                try:
+                    verdict = getattr(view, twin)() if twin else None
+                except Exception:  # noqa: BLE001 - any failure on arrays is no verdict: the points are checked one by one
+                    verdict = None
+                if verdict is None:
+                    return np.zeros(count, bool)
+                passing &= np.broadcast_to(np.asarray(verdict, dtype=bool), (count,))
+        return passing
+
+    def trusted(self, values) -> View:
+        """The point as :meth:`point` builds it, its sections' fields set without their checks (for points that
+        :meth:`passing` found to pass them)."""
+        parts = {}
+        for section, cls, base_fields, changed in self._sections:
+            parts[section] = part = object.__new__(cls)
+            fields = part.__dict__
+            fields.update(base_fields)
+            for k, name in changed:
+                fields[name] = values[k]
         return View(self.base, parts)
 
     def columns(self, values: np.ndarray) -> View:

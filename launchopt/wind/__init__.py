@@ -53,7 +53,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError, brief
-from ..registry import check_fields, choice, parameters
+from ..registry import check_fields, choice, fields_pass, parameters
 from .gusts import GUST_FIELDS, Gust, gust_range, gust_speed, gust_symbol, gust_values
 from .profile import MAX_WIND_SPEED, PROFILES, Common, Profile
 from .turbulence import Turbulence, TurbulenceModel, knot_step, spline_values, turbulence_coefficients, turbulence_knots, turbulence_speed
@@ -61,7 +61,7 @@ from .turbulence import turbulence_symbol
 
 __all__ = [
     "Wind", "WindProfile", "Profile", "PROFILES", "DEFAULT_PROFILE", "MAX_WIND_SPEED", "profile_class",
-    "parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_range",
+    "parameter_names", "parameter_value", "parameter_values", "speed_expression", "speed", "speed_samples", "speed_columns", "speed_range",
     "Gust", "Turbulence", "TurbulenceModel", "WindStructure", "wind_structure", "wind_expression", "time_varying_range",
     "time_varying_speed", "with_value",
 ]
@@ -107,6 +107,21 @@ class _WindMethods:
         if self.turbulence is not None and not isinstance(self.turbulence, Turbulence):
             raise ParameterTypeError("turbulence", f"expected a launchopt.wind.Turbulence or None, got {type(self.turbulence).__name__} "
                                      f"{brief(self.turbulence)}")
+
+    @classmethod
+    def passing(cls, changed: Mapping[str, np.ndarray]) -> np.ndarray | None:
+        """``__post_init__``'s checks on many winds at once: True where a wind, the base's with ``changed``, passes them.
+
+        ``changed``: field name -> values (an entry a wind). Only winds that
+        change ``speed`` or ``height_offset``, which no check but their own
+        range reads (the profile's, the gusts' and the turbulence's checks
+        give the base's answer): their ranges (:func:`launchopt.registry.fields_pass`).
+        False is no verdict (build that wind, whose checks give the message); None:
+        other fields changed (build every wind).
+        """
+        if not set(changed) <= {"speed", "height_offset"}:
+            return None
+        return fields_pass(cls, changed)
 
     @property
     def shape(self) -> Profile:
@@ -356,6 +371,33 @@ def speed_samples(wind: Wind, low: float, high: float, samples: int = 5) -> tupl
     inside = [point - wind.height_offset for point in shape.breakpoints() if low < point - wind.height_offset < high]
     heights = sorted(set(heights) | set(inside))
     return tuple((height, float(shape.speed(wind.speed, height + wind.height_offset))) for height in heights)
+
+
+def speed_columns(wind, low: float, high: float, samples: int = 5) -> np.ndarray | None:
+    """:func:`speed_samples` of many winds at once: (heights, winds), the winds' ``speed`` an array.
+
+    ``wind``: a Wind whose ``speed`` is an array (an entry a wind), its other
+    fields numbers. The same heights and the profile's own expression on the
+    array (numpy's IEEE arithmetic; a profile's function of numpy, e.g.
+    ``tanh``, may differ from the scalar's in the last bit). None where the
+    profile does not take an array (CasADi math) or another field is an array.
+    """
+    cls = profile_class(wind.profile)
+    fields = {name: getattr(wind, name) for name, _ in parameters(cls)}
+    if any(np.ndim(value) for value in (*fields.values(), wind.height_offset, low, high)):
+        return None
+    shape = cls(**fields)
+    heights = [low + (high - low) * k / (samples - 1) for k in range(samples)]
+    inside = [point - wind.height_offset for point in shape.breakpoints() if low < point - wind.height_offset < high]
+    speeds = np.asarray(wind.speed, dtype=float)
+    try:
+        with np.errstate(all="ignore"):
+            rows = [np.asarray(shape.speed(speeds, height + wind.height_offset)) for height in sorted(set(heights) | set(inside))]
+    except Exception:  # noqa: BLE001 - a profile that needs numbers (CasADi's functions): the winds are sampled one by one
+        return None
+    if any(row.dtype.kind != "f" or row.shape != speeds.shape for row in rows):
+        return None
+    return np.array(rows)
 
 
 def speed_range(wind: Wind, low: float, high: float) -> tuple[tuple[float, float], tuple[float, float]]:
