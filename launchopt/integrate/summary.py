@@ -96,19 +96,23 @@ def flight_summary(times: np.ndarray, states: np.ndarray, names: tuple[str, ...]
     times = np.broadcast_to(times, (count, samples))
     point = np.arange(count)
     z, tg = states[:, iz], states[:, itg]
-    if np.any(last < samples - 1):
-        valid = np.arange(samples)[None, :] <= last[:, None]
-        z, z_low, tg = np.where(valid, z, -np.inf), np.where(valid, z, np.inf), np.where(valid, tg, -np.inf)
-    else:
-        z_low = z
     peak = np.argmax(z, axis=1)
-    t_peak, z_peak = _vertex(times, z, peak, last)
+    if np.any(last < samples - 1):  # each flight's samples up to its last only, read in place (no masked copies)
+        valid = np.arange(samples)[None, :] <= last[:, None]
+        late = np.nonzero(peak > last)[0]  # a higher sample after the last: the highest of those up to it
+        if late.size:
+            peak[late] = np.argmax(np.where(valid[late], z[late], -np.inf), axis=1)
+        z_low = np.min(z, axis=1, where=valid, initial=np.inf)
+        tg_max = np.max(tg, axis=1, where=valid, initial=-np.inf)
+    else:
+        z_low, tg_max = np.min(z, axis=1), np.max(tg, axis=1)
+    # the first highest sample of all is the first of those up to the last where it is among them
+    t_peak, z_peak = _vertex(times, z, peak, last)  # reads samples peak - 1 .. min(peak + 1, last) only
     final = states[point, :, last].T
-    tg_max = np.max(tg, axis=1)
     return {
         "max_height_m": z_peak, "time_of_max_height_s": t_peak,
         "distance_at_max_height_m": _at_peak(times, states[:, ix], t_peak, peak, last),
-        "max_ground_penetration_m": np.maximum(0.0, -np.min(z_low, axis=1)),
+        "max_ground_penetration_m": np.maximum(0.0, -z_low),
         "fuel_kg": final[ifuel], "max_envelope_temperature_K": tg_max, "never_exceed_exceeded": tg_max > limits,
         "final_time_s": times[point, last], "final_distance_m": final[ix], "final_height_m": final[iz],
         "final_slip_speed_m_s": final[iu], "final_vertical_speed_m_s": final[ivz],

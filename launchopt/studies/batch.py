@@ -22,6 +22,7 @@ batch before. Accuracy against cvodes and timings: BENCHMARKS.md.
 from __future__ import annotations
 
 import collections
+import collections.abc
 import concurrent.futures
 import dataclasses
 import functools
@@ -191,24 +192,62 @@ def _simulate_one_by_one(points: Points, rows: list, method: Method, columns: di
             _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
 
 
-def _views(points: Points, rows: list, indices, columns: dict, table: np.ndarray | None = None) -> dict[int, View]:
+def _views(points: Points, rows: list, indices, columns: dict, table: np.ndarray | None = None) -> _Views:
     """The valid points among ``indices`` as views; the invalid ones recorded in ``columns``.
 
     With ``table`` (``rows`` as an array), the points that pass every check judged on arrays at once
     (:meth:`Points.passing`) are built without checking each again; the others one by one.
     """
-    views: dict[int, View] = {}
-    indices = list(indices)
-    passing = points.passing(table[indices]) if table is not None and indices else np.zeros(len(indices), bool)
-    for i, passes in zip(indices, passing.tolist()):
-        if passes:
-            views[i] = points.trusted(rows[i])
-            continue
+    views = _Views(points, rows)
+    indices = np.asarray(indices, dtype=int)
+    passing = points.passing(table[indices]) if table is not None and indices.size else np.zeros(indices.size, bool)
+    views.trusted.update(dict.fromkeys(indices[passing].tolist()))
+    for i in indices[~passing].tolist():
         try:
-            views[i] = points.point(rows[i])
+            views.checked[i] = points.point(rows[i])
         except ParameterError as exc:
             _store(columns, i, {"status": "invalid_scenario", "message": f"{exc.field}: {exc.message}"})
     return views
+
+
+class _Views(collections.abc.Mapping):
+    """The valid points of a batch by index: those checked one by one as views, those that passed on arrays
+    (:meth:`Points.passing`) built as views (:meth:`Points.trusted`) only where one is read (the
+    vectorised rules read the first and the last: :func:`~launchopt.studies.points.column_rule`)."""
+
+    def __init__(self, points: Points, rows: list):
+        self.points, self.rows, self.checked, self.trusted = points, rows, {}, {}
+
+    def __getitem__(self, i: int) -> View:
+        if i in self.checked:
+            return self.checked[i]
+        if i not in self.trusted:
+            raise KeyError(i)
+        view = self.trusted[i]
+        if view is None:
+            self.trusted[i] = view = self.points.trusted(self.rows[i])
+        return view
+
+    def __iter__(self):
+        return iter(sorted({*self.checked, *self.trusted}))
+
+    def __len__(self) -> int:
+        return len(self.checked) + len(self.trusted)
+
+
+class _Selected(collections.abc.Sequence):
+    """``[views[i] for i in indices]`` without building the views until each is read."""
+
+    def __init__(self, views: Mapping[int, View], indices: np.ndarray):
+        self.views, self.indices = views, indices
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self.views[int(i)] for i in self.indices[k]]
+        return self.views[int(self.indices[k])]
+
+    def __len__(self) -> int:
+        return len(self.indices)
 
 
 def _from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
@@ -305,7 +344,7 @@ class _Plan:
         if not points:
             return []
         indices = np.array(sorted(points), dtype=int)
-        p, x0, held, limits = self.release([points[i] for i in indices], values(indices))
+        p, x0, held, limits = self.release(_Selected(points, indices), values(indices))
         ground = self.continues | (held & self.burner_heats)
         still_all = held & (not self.burner_heats)
         works = []
