@@ -106,6 +106,16 @@ class Balloon:
         check_fields(self)
         self._check_proportions()
 
+    @classmethod
+    def passing(cls, changed) -> np.ndarray | None:
+        """``__post_init__`` on many balloons at once (field -> values): True where one passes; False is no verdict.
+
+        Only balloons that change none of the fields ``_check_proportions`` reads (its answer is the base's): None else.
+        """
+        if set(changed) & {"envelope_volume", "envelope_diameter", "inert_mass"}:
+            return None
+        return fields_pass(cls, changed)
+
     def _check_proportions(self) -> None:
         volume, sphere = self.envelope_volume, sphere_diameter(self.envelope_volume)
         low, high = (factor * sphere for factor in DIAMETER_TO_SPHERE)

@@ -147,3 +147,19 @@ def test_summary_of_flights_stopped_early_equals_each_flight_cut_at_its_last_sam
         alone = flight_summary(times[r:r + 1, cut], states[r:r + 1, :, cut], names, limits[r:r + 1])
         for key, value in alone.items():
             assert ours[key][r] == value[0] or (math.isnan(value[0]) and math.isnan(ours[key][r])), (r, key)
+
+
+def test_balloon_coefficients_pass_on_arrays_as_built(case_u):
+    # C_L in [0, 2], C_Dx in [0, 5] (declared ranges); a change of the envelope's proportions
+    # (read by Balloon._check_proportions) is always checked point by point.
+    values = np.array([[0.25, 0.5], [0.0, 5.0], [2.0, 0.0], [-1e-9, 0.5], [0.25, 5.0 + 1e-9], [math.nan, 0.5], [0.3, math.inf]])
+    passing = Points(case_u, ["balloon.lift_coefficient", "balloon.drag_coefficient_lateral"]).passing(values)
+    expected = []
+    for cl, cdx in values:
+        try:
+            dataclasses.replace(case_u.balloon, lift_coefficient=float(cl), drag_coefficient_lateral=float(cdx))
+            expected.append(True)
+        except ParameterError:
+            expected.append(False)
+    assert passing.tolist() == expected and expected.count(True) == 3
+    assert not Points(case_u, ["balloon.envelope_diameter"]).passing(np.array([[18.0], [19.0]])).any()
