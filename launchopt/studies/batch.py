@@ -6,10 +6,11 @@ points, ground contact located for every point that touches down at once
 (:func:`~launchopt.integrate.locate_contacts`, the locator of
 :func:`launchopt.simulate`), and the columns from
 :func:`~launchopt.integrate.flight_summary` (that of ``Trajectory.summary``),
-under the flat-summary names of ``results.csv``. The points are built and
-checked one by one by :mod:`launchopt.studies.points`; their parameter
-vectors, release states and summaries are computed once per batch on
-arrays.
+under the flat-summary names of ``results.csv``. The points are checked by
+:mod:`launchopt.studies.points`, at once on arrays where a check has an array
+twin (a point that does not pass there is built and checked alone, for its
+message); their parameter vectors, release states and summaries are computed
+once per batch on arrays.
 
 With RK4, ``simulate_many`` equals separate ``simulate(..., method="rk4")``
 calls (tests/test_studies_batch.py). From :data:`AUTO_JIT_POINTS` points on

@@ -11,6 +11,13 @@ whose rules (:attr:`launchopt.model.Model.parameter_rules`) read a changed
 section, each once on all the points' values as arrays where the rule takes
 them (:func:`column_rule`, :meth:`Points.columns`). No rule is restated
 here: the checks and rules that run are the scenario's and the model's own.
+
+A batch's checks are first judged at once on arrays (:meth:`Points.passing`:
+each changed section's class's ``passing`` and the twins of Scenario's checks,
+``Scenario.CHECKS_ON_COLUMNS``, written beside the checks they mirror, with the
+same bounds); the points that pass are built without checking each again
+(:meth:`Points.trusted`), every other point by :meth:`Points.point`, whose
+error is the message that point reports.
 """
 
 from __future__ import annotations
