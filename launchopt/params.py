@@ -493,8 +493,9 @@ class Scenario:
     #: those that read a section it changes: launchopt.studies.points).
     CHECKS = ("_check_name", "_check_plan", "_check_bounds")
 
-    #: Checks of CHECKS that have a twin judging many points at once (simulate_many: launchopt.studies.points).
-    CHECKS_ON_COLUMNS = {"_check_bounds": "_bounds_pass"}
+    #: (check, its twin) for the checks of CHECKS with a twin judging many points at once (simulate_many:
+    #: launchopt.studies.points).
+    CHECKS_ON_COLUMNS = (("_check_bounds", "_bounds_pass"),)
 
     def __post_init__(self):
         for check in self.CHECKS:

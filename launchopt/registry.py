@@ -28,10 +28,13 @@ import functools
 import math
 from dataclasses import MISSING, dataclass
 from enum import Enum
-from typing import Any, Callable, Iterator
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 from .checks import check_range, check_whole, interval_text
 from .errors import ParameterError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["Fit", "Parameter", "quantity", "whole", "choice", "structured", "parameter", "parameters", "required", "check_fields", "fields_pass", "fit_bounds"]
 
@@ -196,7 +199,7 @@ def check_fields(instance) -> None:
         spec.check(name, value)
 
 
-def fields_pass(cls: type, columns) -> "np.ndarray | None":
+def fields_pass(cls: type, columns) -> np.ndarray | None:
     """:func:`check_fields`' fast path on many instances at once: True where every given field passes it.
 
     ``columns`` maps field names of ``cls`` to arrays of floats (an entry an

@@ -148,7 +148,7 @@ class Points:
         if self.check_names and passing.any():
             view = self.columns(values)
             for name in self.check_names:
-                twin = type(self.base).CHECKS_ON_COLUMNS.get(name)
+                twin = dict(type(self.base).CHECKS_ON_COLUMNS).get(name)
                 try:
                     verdict = getattr(view, twin)() if twin else None
                 except Exception:  # noqa: BLE001 - any failure on arrays is no verdict: the points are checked one by one
