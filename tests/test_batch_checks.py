@@ -40,6 +40,12 @@ def _linear(case_u, gradient=0.01):
     return dataclasses.replace(case_u, wind=dataclasses.replace(case_u.wind, profile=WindProfile.LINEAR, gradient=gradient))
 
 
+def _profile(name):
+    # the profile's default fields (power_law: 1/7 above 10 m, the wind at 2 km ~2.1x the speed given;
+    # shelter: a tanh step): profiles with CasADi functions, judged on numpy arrays
+    return lambda case_u: dataclasses.replace(case_u, wind=dataclasses.replace(case_u.wind, profile=WindProfile(name)))
+
+
 def _lossy(case_u):
     # A volume loss of 5 % per m/s of slip: above 10 m/s of wind the largest slip loses more than
     # half the volume (Scenario._check_bounds' distortion bound).
@@ -52,8 +58,9 @@ WINDS = [5.0, 0.0, MAX_WIND_SPEED, np.nextafter(MAX_WIND_SPEED, 100.0), -1e-300,
 TEMPERATURES = [381.15, 293.15, np.nextafter(293.15, 0.0), 200.0, 600.0, 600.5, math.nan]
 
 
-@pytest.mark.parametrize(("make", "at_bound"), [(lambda s: s, MAX_WIND_SPEED), (_linear, 40.0), (_lossy, None)],
-                         ids=["uniform", "linear", "volume_loss"])
+@pytest.mark.parametrize(("make", "at_bound"), [(lambda s: s, MAX_WIND_SPEED), (_linear, 40.0), (_lossy, None),
+                                                 (_profile("power_law"), None), (_profile("shelter"), MAX_WIND_SPEED)],
+                         ids=["uniform", "linear", "volume_loss", "power_law", "shelter"])
 def test_points_that_pass_on_arrays_are_exactly_those_built_without_error(case_u, make, at_bound):
     scenario = make(case_u)
     grid = [(w, t) for w in WINDS for t in TEMPERATURES]
