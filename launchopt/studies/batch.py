@@ -6,10 +6,11 @@ points, ground contact located for every point that touches down at once
 (:func:`~launchopt.integrate.locate_contacts`, the locator of
 :func:`launchopt.simulate`), and the columns from
 :func:`~launchopt.integrate.flight_summary` (that of ``Trajectory.summary``),
-under the flat-summary names of ``results.csv``. The points are built and
-checked one by one by :mod:`launchopt.studies.points`; their parameter
-vectors, release states and summaries are computed once per batch on
-arrays.
+under the flat-summary names of ``results.csv``. The points are checked by
+:mod:`launchopt.studies.points`, at once on arrays where a check has an array
+twin (a point that does not pass there is built and checked alone, for its
+message); their parameter vectors, release states and summaries are computed
+once per batch on arrays.
 
 With RK4, ``simulate_many`` equals separate ``simulate(..., method="rk4")``
 calls (tests/test_studies_batch.py). From :data:`AUTO_JIT_POINTS` points on
@@ -22,6 +23,7 @@ batch before. Accuracy against cvodes and timings: BENCHMARKS.md.
 from __future__ import annotations
 
 import collections
+import collections.abc
 import concurrent.futures
 import dataclasses
 import functools
@@ -191,15 +193,62 @@ def _simulate_one_by_one(points: Points, rows: list, method: Method, columns: di
             _store(columns, i, {"status": exc.status or "solver_error", "message": str(exc)})
 
 
-def _views(points: Points, rows: list, indices, columns: dict) -> dict[int, View]:
-    """The valid points among ``indices`` as views; the invalid ones recorded in ``columns``."""
-    views: dict[int, View] = {}
-    for i in indices:
+def _views(points: Points, rows: list, indices, columns: dict, table: np.ndarray | None = None) -> _Views:
+    """The valid points among ``indices`` as views; the invalid ones recorded in ``columns``.
+
+    With ``table`` (``rows`` as an array), the points that pass every check judged on arrays at once
+    (:meth:`Points.passing`) are built without checking each again; the others one by one.
+    """
+    views = _Views(points, rows)
+    indices = np.asarray(indices, dtype=int)
+    passing = points.passing(table[indices]) if table is not None and indices.size else np.zeros(indices.size, bool)
+    views.trusted.update(dict.fromkeys(indices[passing].tolist()))
+    for i in indices[~passing].tolist():
         try:
-            views[i] = points.point(rows[i])
+            views.checked[i] = points.point(rows[i])
         except ParameterError as exc:
             _store(columns, i, {"status": "invalid_scenario", "message": f"{exc.field}: {exc.message}"})
     return views
+
+
+class _Views(collections.abc.Mapping):
+    """The valid points of a batch by index: those checked one by one as views, those that passed on arrays
+    (:meth:`Points.passing`) built as views (:meth:`Points.trusted`) only where one is read (the
+    vectorised rules read the first and the last: :func:`~launchopt.studies.points.column_rule`)."""
+
+    def __init__(self, points: Points, rows: list):
+        self.points, self.rows, self.checked, self.trusted = points, rows, {}, {}
+
+    def __getitem__(self, i: int) -> View:
+        if i in self.checked:
+            return self.checked[i]
+        if i not in self.trusted:
+            raise KeyError(i)
+        view = self.trusted[i]
+        if view is None:
+            self.trusted[i] = view = self.points.trusted(self.rows[i])
+        return view
+
+    def __iter__(self):
+        return iter(sorted({*self.checked, *self.trusted}))
+
+    def __len__(self) -> int:
+        return len(self.checked) + len(self.trusted)
+
+
+class _Selected(collections.abc.Sequence):
+    """``[views[i] for i in indices]`` without building the views until each is read."""
+
+    def __init__(self, views: Mapping[int, View], indices: np.ndarray):
+        self.views, self.indices = views, indices
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self.views[int(i)] for i in self.indices[k]]
+        return self.views[int(self.indices[k])]
+
+    def __len__(self) -> int:
+        return len(self.indices)
 
 
 def _from_summary(summary: Mapping[str, Any]) -> dict[str, Any]:
@@ -296,7 +345,7 @@ class _Plan:
         if not points:
             return []
         indices = np.array(sorted(points), dtype=int)
-        p, x0, held, limits = self.release([points[i] for i in indices], values(indices))
+        p, x0, held, limits = self.release(_Selected(points, indices), values(indices))
         ground = self.continues | (held & self.burner_heats)
         still_all = held & (not self.burner_heats)
         works = []
@@ -424,7 +473,7 @@ def _simulate_vectorised(plan: _Plan, points: Points, rows: list, batch_size: in
         for start in range(0, count, batch_size):
             began = time.thread_time()
             works = [(work, *plan.grid(work), plan.stepper(work))
-                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns), columns, values)]
+                     for work in plan.prepare(_views(points, rows, range(start, min(count, start + batch_size)), columns, table), columns, values)]
             balance.prepare += time.thread_time() - began
             for work, grid, packs, stepper in works:
                 here = pool is None or not balance.summarise_there()
