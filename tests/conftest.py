@@ -19,3 +19,19 @@ def case_u():
     import launchopt
 
     return launchopt.load_scenario(CASE_U)
+
+
+@pytest.fixture(scope="module")
+def burning(case_u):
+    """Case U with an open envelope and twin 3-MW burners at 80 %, released at 110 degC, 45 s (the burner-schedule tests)."""
+    from dataclasses import replace
+
+    from launchopt.params import Burners, Thermal, ThermalModel
+
+    return replace(
+        case_u,
+        thermal=Thermal(model=ThermalModel.OPEN_ENVELOPE, heat_loss_coefficient=3.0),
+        burners=Burners(count=2, power=3.0e6, efficiency=0.8),
+        launch=replace(case_u.launch, envelope_temperature=383.15),
+        simulation=replace(case_u.simulation, duration=45.0),
+    )

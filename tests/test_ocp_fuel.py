@@ -39,7 +39,7 @@ from launchopt.ocp import OptimizationStatus, min_fuel, min_launch_temperature
 from launchopt.ocp.launch import launch_nlp
 from launchopt.ocp.plan import pilot_burns
 from launchopt.ocp.schedule import BurnerSchedule, hottest_schedule, simulate_schedule, verify_schedule
-from launchopt.params import AfterContact, Burn, Burners, Thermal, ThermalModel
+from launchopt.params import AfterContact, Burn, Burners
 
 DELAY = 1.0  # [s]
 FUEL_AGREEMENT = 5e-3  # relative, OCP vs single-burn brute force (module docstring)
@@ -47,17 +47,6 @@ FUEL_AGREEMENT = 5e-3  # relative, OCP vs single-burn brute force (module docstr
 
 def line(height: float) -> ClearanceRequirement:
     return ClearanceRequirement((Obstacle("powerline", 150.0, 0.0, height),), margin=2.0)
-
-
-@pytest.fixture(scope="module")
-def burning(case_u):
-    return replace(
-        case_u,
-        thermal=Thermal(model=ThermalModel.OPEN_ENVELOPE, heat_loss_coefficient=3.0),
-        burners=Burners(count=2, power=3.0e6, efficiency=0.8),
-        launch=replace(case_u.launch, envelope_temperature=383.15),
-        simulation=replace(case_u.simulation, duration=45.0),
-    )
 
 
 @pytest.fixture(scope="module")

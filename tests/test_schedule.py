@@ -19,21 +19,10 @@ import pytest
 from launchopt.integrate import passing_end, step_function
 from launchopt.model import build_model, model_options
 from launchopt.ocp.schedule import BurnerSchedule, hottest_schedule, simulate_schedule
-from launchopt.params import Burners, Method, Thermal, ThermalModel
+from launchopt.params import Method
 
 LIMIT = 391.15  # [K] 118 degC
 DELAY = 1.0  # [s]
-
-
-@pytest.fixture(scope="module")
-def burning(case_u):
-    return replace(
-        case_u,
-        thermal=Thermal(model=ThermalModel.OPEN_ENVELOPE, heat_loss_coefficient=3.0),
-        burners=Burners(count=2, power=3.0e6, efficiency=0.8),
-        launch=replace(case_u.launch, envelope_temperature=383.15),
-        simulation=replace(case_u.simulation, duration=45.0),
-    )
 
 
 def reference_hottest(scenario, limit, burners_from, step=0.1, until=None):

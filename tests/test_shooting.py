@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import obstacles
 
 import launchopt
 from launchopt import ScenarioError
@@ -168,15 +169,7 @@ def one_decision_scenarios(draw):
     data["balloon"]["inert_mass"] = draw(st.floats(680.0, 860.0))
     data["balloon"]["lift_coefficient"] = draw(st.floats(0.15, 0.35))
     data["balloon"]["drag_coefficient_lateral"] = draw(st.floats(0.5, 0.9))
-    kind = draw(st.sampled_from(["line", "block", "terrain"]))
-    distance = draw(st.floats(60.0, 200.0))
-    height = draw(st.floats(4.0, 22.0))
-    if kind == "terrain":
-        data["obstacles"] = [{"name": "ridge", "type": "terrain", "distances": [distance * 0.4, distance, distance + 30.0],
-                              "heights": [0.0, height * 0.7, height]}]
-    else:
-        data["obstacles"] = [{"name": kind, "distance": distance, "width": 0.0 if kind == "line" else draw(st.floats(5.0, 40.0)),
-                              "height": height}]
+    data["obstacles"] = draw(obstacles())
     data["optimize"]["clearance_margin"] = draw(st.floats(0.0, 3.0))
     data["optimize"]["horizon"] = draw(st.sampled_from(["auto", 60.0]))
     if draw(st.booleans()):

@@ -15,10 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import launchopt
 from launchopt.integrate.stacked import cubic_resample, stacked_flights
 from launchopt.model import build_model, model_options
-from launchopt.obstacles import ClearanceRequirement
 from launchopt.ocp.flight import free_flight
 from launchopt.ocp.verify import verify_launch
 from launchopt.ocp.verify_many import verify_launches
@@ -152,6 +150,7 @@ def test_verify_launches_with_burns_or_other_models_verifies_them_alone():
 
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
+from strategies import obstacles  # noqa: E402
 
 
 @st.composite
@@ -175,14 +174,7 @@ def flights_to_verify(draw):
     if draw(st.booleans()):
         data["wind"]["turbulence"] = {"intensity": draw(st.floats(0.1, 1.0)), "length_scale": 100.0, "seed": draw(st.integers(0, 9))}
     data["balloon"]["inert_mass"] = draw(st.floats(680.0, 860.0))
-    kind = draw(st.sampled_from(["line", "block", "terrain"]))
-    distance, height = draw(st.floats(60.0, 200.0)), draw(st.floats(4.0, 22.0))
-    if kind == "terrain":
-        data["obstacles"] = [{"name": "ridge", "type": "terrain", "distances": [distance * 0.4, distance, distance + 30.0],
-                              "heights": [0.0, height * 0.7, height]}]
-    else:
-        data["obstacles"] = [{"name": kind, "distance": distance, "width": 0.0 if kind == "line" else draw(st.floats(5.0, 40.0)),
-                              "height": height}]
+    data["obstacles"] = draw(obstacles())
     data["optimize"]["horizon"] = draw(st.sampled_from(["auto", 60.0, 45.03]))
     data["optimize"]["tail"] = draw(st.sampled_from([0.0, 3.0]))
     if draw(st.booleans()):
