@@ -221,6 +221,8 @@ def _parse_string(text: str, unit: str, what: str, example: str, difference: boo
         return _converted(quantity, unit, shown)
     except pint.DimensionalityError as exc:
         raise ValueError(f"expected {what} such as {example}, got {shown} ({quantity.dimensionality})") from exc
+    except OverflowError as exc:  # a huge power of a unit ("1 km^99999"): no float holds it
+        raise ValueError(f"expected {what} such as {example}, got {shown}: too large to be a number") from exc
 
 
 def _from_table(magnitude: float, unit_text: str, unit: str, difference: bool) -> float | None:
