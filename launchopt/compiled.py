@@ -155,12 +155,13 @@ def evaluate(function: ca.Function, *args) -> list[np.ndarray]:
         out = np.empty((cols, rows))
         outputs.append(out)
         buffer.set_res(i, memoryview(out))
+    from .errors import raise_noted_interrupt, reraise_interrupt  # errors imports nothing of launchopt
+
     try:
         trigger()
     except RuntimeError as exc:
-        from .errors import reraise_interrupt  # errors imports nothing of launchopt
-
         reraise_interrupt(exc)
         raise
+    raise_noted_interrupt()  # a signal CasADi caught and recovered from (a retried cvodes step)
     del buffer, keep
     return [out.T for out in outputs]

@@ -110,6 +110,18 @@ def clear_interrupts() -> None:
     _SIGNALLED.clear()
 
 
+def raise_noted_interrupt() -> None:
+    """Raise the interrupt a signal handler noted, if any.
+
+    A signal whose handler ran inside CasADi may leave no trace at all: cvodes
+    takes the failed right-hand side for a recoverable one, retries with a
+    smaller step and succeeds. Call this after a CasADi call (and between a
+    study's chunks) so that such a signal still ends the run.
+    """
+    if _SIGNALLED:
+        raise _SIGNALLED[-1]()
+
+
 def reraise_interrupt(exc: BaseException) -> None:
     """Raise again, as the KeyboardInterrupt (or :class:`Terminated`) it was, an interrupt CasADi reported as an error.
 

@@ -157,15 +157,23 @@ def _interrupted(args: argparse.Namespace, terminated: bool) -> int:
 
 @contextlib.contextmanager
 def _terminate_as_interrupt():
-    """While running, SIGTERM raises :class:`~launchopt.errors.Terminated` (once; a second one is ignored during the cleanup)."""
+    """While running, SIGTERM raises :class:`~launchopt.errors.Terminated` (once; a second one is ignored during the
+    cleanup) and Ctrl-C KeyboardInterrupt, each noted first: a handler that runs inside CasADi may be turned into a
+    RuntimeError or swallowed by a retried cvodes step, and the note lets the run end all the same
+    (:func:`~launchopt.errors.reraise_interrupt`, :func:`~launchopt.errors.raise_noted_interrupt`)."""
 
-    def handler(signum, frame):
+    def terminated(signum, frame):
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        note_interrupt(Terminated)  # raised inside a CasADi call, it comes back as a RuntimeError: reraise_interrupt
+        note_interrupt(Terminated)
         raise Terminated
 
+    def interrupted(signum, frame):
+        note_interrupt(KeyboardInterrupt)
+        raise KeyboardInterrupt
+
     try:
-        previous = signal.signal(signal.SIGTERM, handler)
+        previous = signal.signal(signal.SIGTERM, terminated)
+        previous_int = signal.signal(signal.SIGINT, interrupted) if signal.getsignal(signal.SIGINT) is signal.default_int_handler else None
     except ValueError:  # not the main thread: signals stay as they are
         yield
         return
@@ -173,6 +181,8 @@ def _terminate_as_interrupt():
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if previous_int is not None:
+            signal.signal(signal.SIGINT, previous_int)
         clear_interrupts()
 
 

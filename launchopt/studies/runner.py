@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import raise_noted_interrupt
 from ..output import MARKER_NAME, OutputExistsError, check_replaceable, hold_directory, read_marker, replace_directory, staging_path, write_marker
 from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, WarmStartPlan, available_cpus
 from .progress import Progress
@@ -326,6 +327,7 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
         stream = chosen.results(jobs)
     try:
         for results in stream:
+            raise_noted_interrupt()  # a Ctrl-C or SIGTERM that CasADi swallowed while computing this chunk
             for result in results:
                 rows[result.index] = result.row
                 point_seconds += result.seconds
