@@ -191,6 +191,52 @@ def test_shooting_agrees_with_the_nlp_path_on_random_scenarios(scenario):
         assert shot.verification.clears and shot.extras["temperature_error_K"] <= shooting.TOLERANCE
 
 
+def _envelope_points(count: int) -> list:
+    data = read_yaml(ENVELOPE)
+    del data["study"]
+    scenarios = []
+    for wind, mass in zip(np.linspace(4.6, 8.2, count), np.linspace(700.0, 850.0, count)[::-1]):
+        point = copy.deepcopy(data)
+        point["wind"]["speed"], point["balloon"]["inert_mass"] = float(wind), float(mass)
+        scenarios.append(scenario_from_dict(point))
+    return scenarios
+
+
+def test_the_error_check_measures_the_answers_error_from_the_step(monkeypatch):
+    # The reference: the same points solved at a step 16 times finer (RK4: 65536 times less error), whose answers
+    # are the true roots within the bracket's width. At a coarse batch step (3 s), with no halving, the error
+    # each answer reports (from its cvodes re-simulation) is the distance to that root: within the two
+    # brackets' widths (each answer is the end of a bracket of TOLERANCE that holds) and 2 % (the
+    # estimate is linear in g over the bracket's slope; measured within 0.6 % at 3 and 4 s).
+    scenarios = _envelope_points(6)
+    monkeypatch.setattr(shooting, "_HALVINGS", 0)
+    monkeypatch.setattr(shooting, "STEP", 3.0)
+    coarse = shooting.solve(scenarios)
+    monkeypatch.setattr(shooting, "STEP", 0.125)
+    fine = shooting.solve(scenarios)
+    errors = [c.extras["temperature_error_K"] for c in coarse]
+    true = [abs(c.launch_temperature - f.launch_temperature) for c, f in zip(coarse, fine)]
+    assert all(f.success for f in fine) and all(c.extras["step_s"] == 3.0 for c in coarse)
+    assert max(true) > 10 * shooting.TOLERANCE  # the coarse step does err: the check has something to measure
+    for error, distance in zip(errors, true):
+        assert error == pytest.approx(distance, rel=0.02, abs=2 * shooting.TOLERANCE)
+
+
+def test_an_answer_whose_error_is_too_large_is_solved_again_at_half_the_step(monkeypatch):
+    # At a 3-s batch step the answers err by 1.5e-4 to 4.5e-3 K (above); the error check solves them again
+    # at 1.5 s, 0.75 s ... until each is within TOLERANCE, and the answers agree with the default step's
+    # (each within its bracket and error of the root: 3 TOLERANCE together).
+    scenarios = _envelope_points(4)
+    default = shooting.solve(scenarios)
+    monkeypatch.setattr(shooting, "_HALVINGS", 4)
+    monkeypatch.setattr(shooting, "STEP", 3.0)
+    coarse = shooting.solve(scenarios)
+    assert all(c.success and c.extras["step_s"] < 3.0 for c in coarse)
+    for c, d in zip(coarse, default):
+        assert c.extras["temperature_error_K"] <= shooting.TOLERANCE
+        assert c.launch_temperature == pytest.approx(d.launch_temperature, abs=3 * shooting.TOLERANCE)
+
+
 def test_a_fixed_horizon_and_an_open_envelope_agree(case_u):
     data = read_yaml(PROBLEMS / "powerline_min_temperature.yaml")
     fixed = copy.deepcopy(data)

@@ -18,14 +18,18 @@ the tail; or the fixed horizon). Every point of a study is solved at once:
    (:class:`~launchopt.studies.bracket.Brackets`, ITP), all the trials of the
    batch in one batch call, until each is at most :data:`TOLERANCE` wide; the
    answer is its end that holds;
-3. **error check**: the answers flown again at half the step; the change of g
-   over the bracket's slope estimates the answer's error in kelvin, which must
-   be within :data:`TOLERANCE` (else the point is solved again at half the step);
-4. **verification**: every answer is re-simulated by the optimisation's own
+3. **verification**: every answer is re-simulated by the optimisation's own
    verification (:func:`launchopt.ocp.verify.verify_launch`, cvodes at tight
    tolerance) before it is called a success; many answers together
    (:func:`launchopt.ocp.verify_many.verify_launches`: stacked cvodes runs,
-   each launch at verify_launch's tolerance; a failure verified again alone).
+   each launch at verify_launch's tolerance; a failure verified again alone);
+4. **error check**: g of the re-simulated flight (the same
+   :func:`~launchopt.studies.flights.clearance_margins`, on its 0.01-s samples)
+   against g of the batch flight at the answer, over the bracket's slope, is
+   the answer's error from the batch step in kelvin. It must be within
+   :data:`TOLERANCE`; else the point is solved again at half the step and
+   verified again (at most :data:`_HALVINGS` times). A verification without a
+   flight to measure (a failed re-simulation) counts as an error too large.
 
 The results are :class:`~launchopt.ocp.OptimizationResult` summaries with the
 NLP path's statuses and messages, and ``solver: shooting``; a study's rows
@@ -56,20 +60,23 @@ from ..settings import OptimizeSettings
 from .bracket import Brackets
 from .execute import available_cpus
 from ..integrate import PACK
-from .flights import Grid, clearance_margins, fly
+from .flights import Flights, Grid, clearance_margins, fly
 
 __all__ = ["TOLERANCE", "STEP", "solve"]
 
 #: Each answer is within this of the root of the clearance (the bracket's width). [K]
 TOLERANCE = 1e-4
-#: RK4 step of the batch flights (RK4 at 0.1 s is within 1e-7 m of cvodes for case U; the error check measures it). [s]
-STEP = 0.1
+#: RK4 step of the batch flights (RK4 at 0.2 s is within 1.4e-5 m of cvodes on the issue-17 launches, tests/test_batch_lean.py;
+#: the error check measures every answer against its cvodes re-simulation). [s]
+STEP = 0.2
 _BATCH = 256  #: points solved together (bounds the memory: points x states x samples)
 _MAX_ITERATIONS = 60
 _HALVINGS = 2  #: at most this many step halvings for a point whose error check fails
 #: Without LAUNCHOPT_JIT, the grid is compiled from this many launches on (as simulate_many's AUTO_JIT_POINTS).
 _JIT_LAUNCHES = 1000
 _TRIALS_PER_POINT = 12  #: about the launches a point takes (its ends, the bracket and the check)
+#: Spacing of the re-simulated samples the error check measures g on (cvodes' reports in a batch verification). [s]
+_CHECK_SPACING = 0.05
 _ANSWERS = ("root", "ambient")  #: the roots whose answer is verified (a failing end has its own diagnosis)
 
 
@@ -106,8 +113,10 @@ class _Root:
     status: str  #: "root", "ambient", "infeasible", "not_reached", "iteration_limit"
     temperature: float = math.nan
     iterations: int = 0
-    error: float = math.nan  #: estimated error of the answer [K]
+    error: float = math.nan  #: the answer's error from the batch step (the error check) [K]
     step: float = STEP
+    margin: float = math.nan  #: g of the batch flight at the answer [m]
+    slope: float = math.nan  #: g's slope over the last bracket [m/K]
     end: tuple[float, float] = (math.nan, math.nan)  #: the hot flight's last distance and height [m]
     seconds: float = 0.0
 
@@ -147,7 +156,7 @@ def _ground_only_point(point: _Point) -> _Point:
     return _point(replace(point.spec, flights=(flight,)), point.index)
 
 
-def _grid(points: list[_Point], jit: bool, step: float = STEP) -> Grid:
+def _grid(points: list[_Point], jit: bool, step: float) -> Grid:
     first = points[0]
     steps = max(1, math.ceil(first.span.duration / step - 1e-9))
     p = np.array([point.p for point in points])
@@ -170,13 +179,7 @@ class _Batch:
         launches = [point.flight.scenario.launch for point in points]
         winds = model.release_wind_speeds(np.array([launch.height for launch in launches]), self.p)
         self.x0 = np.array([model.initial_state(launch, wind) for launch, wind in zip(launches, winds)])
-        counts = len(points[0].flight.clearance.obstacles)
-        self.profiles = []
-        for j in range(counts):
-            obstacles = [point.flight.clearance.obstacles[j] for point in points]
-            distances = np.array([o.profile()[0] for o in obstacles], dtype=float)
-            heights = np.array([o.edge_heights(point.flight.clearance.margin) for o, point in zip(obstacles, points)], dtype=float)
-            self.profiles.append((distances, heights))
+        self.profiles = _profiles(points)
 
     def margins(self, rows: np.ndarray, temperatures: np.ndarray, grid: Grid | None = None):
         """g at ``temperatures`` for the points ``rows`` (one batch of flights), and the flights."""
@@ -185,6 +188,17 @@ class _Batch:
         flights = fly(grid or self.grid, x0, self.p[rows], self.ix, self.n_controls)
         profiles = [(d[rows], h[rows]) for d, h in self.profiles]
         return clearance_margins(flights, self.ix, self.iz, self.ivz, profiles), flights
+
+
+def _profiles(points: list[_Point]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each obstacle's (distances, required heights) over ``points`` (of one structure), as clearance_margins takes them."""
+    profiles = []
+    for j in range(len(points[0].flight.clearance.obstacles)):
+        obstacles = [point.flight.clearance.obstacles[j] for point in points]
+        distances = np.array([o.profile()[0] for o in obstacles], dtype=float)
+        heights = np.array([o.edge_heights(point.flight.clearance.margin) for o, point in zip(obstacles, points)], dtype=float)
+        profiles.append((distances, heights))
+    return profiles
 
 
 def _solve_batch(batch: _Batch) -> list[_Root]:
@@ -200,25 +214,19 @@ def _solve_batch(batch: _Batch) -> list[_Root]:
     roots = [_Root("root") for _ in range(count)]
     for i in range(count):
         if not passed[i]:
-            roots[i] = _Root("not_reached", high[i], 1, end=(float(ends[i, 0]), float(ends[i, 1])))
+            roots[i] = _Root("not_reached", high[i], 1, step=batch.grid.step, end=(float(ends[i, 0]), float(ends[i, 1])))
         elif not g_high[i] >= 0.0:
-            roots[i] = _Root("infeasible", high[i], 1)
+            roots[i] = _Root("infeasible", high[i], 1, step=batch.grid.step)
         elif g_low[i] >= 0.0:
-            roots[i] = _Root("ambient", low[i], 1, 0.0)
+            roots[i] = _Root("ambient", low[i], 1, 0.0, batch.grid.step)
     rows = np.array([i for i in range(count) if roots[i].status == "root"], dtype=int)
     if rows.size:
         _bracket(batch, rows, low[rows], high[rows], g_low[rows], g_high[rows], roots)
     return roots
 
 
-def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root], halvings: int = 0) -> None:
-    """Narrow the brackets of the points ``rows`` to :data:`TOLERANCE`, check each answer at half the step, store their roots.
-
-    A point whose error estimate exceeds the tolerance is bracketed again at half the step (at most :data:`_HALVINGS` times).
-    """
-    grid = batch.grid
-    for _ in range(halvings):
-        grid = grid.halved()
+def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root]) -> None:
+    """Narrow the brackets of the points ``rows`` to :data:`TOLERANCE` and store their roots (the error check comes later)."""
     brackets = Brackets(low, high, g_low, g_high, TOLERANCE)
     for _ in range(_MAX_ITERATIONS):
         if not brackets.open.any():
@@ -226,20 +234,13 @@ def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root], 
         open_ = np.nonzero(brackets.open)[0]
         trial = brackets.trials()
         value = np.full(rows.size, np.nan)
-        value[open_] = batch.margins(rows[open_], trial[open_], grid)[0]
+        value[open_] = batch.margins(rows[open_], trial[open_])[0]
         brackets.update(trial, value)
-    checked, _ = batch.margins(rows, brackets.holds, grid.halved())
-    with np.errstate(invalid="ignore", divide="ignore"):
-        error = np.abs(checked - brackets.f_holds) / brackets.slope()
-    again = []
+    slope = brackets.slope()
     for k, i in enumerate(rows):
         status = "iteration_limit" if brackets.open[k] else "root"
-        roots[i] = _Root(status, float(brackets.holds[k]), int(brackets.iterations[k]) + 1, float(error[k]), grid.step)
-        if status == "root" and not error[k] <= TOLERANCE and halvings < _HALVINGS:
-            again.append(k)
-    if again:
-        again = np.array(again)
-        _bracket(batch, rows[again], low[again], high[again], g_low[again], g_high[again], roots, halvings + 1)
+        roots[i] = _Root(status, float(brackets.holds[k]), int(brackets.iterations[k]), step=batch.grid.step,
+                         margin=float(brackets.f_holds[k]), slope=float(slope[k]))
 
 
 def _use_jit(points: int) -> bool:
@@ -249,8 +250,9 @@ def _use_jit(points: int) -> bool:
     return points * _TRIALS_PER_POINT >= _JIT_LAUNCHES and compiler_available()
 
 
-def _solve_points(points: list[_Point], jit: bool | None = None) -> list[_Root]:
-    """The roots of prepared points, solved in batches of one structure (input order kept)."""
+def _solve_points(points: list[_Point], jit: bool | None = None, step: float | None = None) -> list[_Root]:
+    """The roots of prepared points, solved in batches of one structure at the batch ``step`` (:data:`STEP`; input order kept)."""
+    step = STEP if step is None else step
     jit = _use_jit(len(points)) if jit is None else jit
     roots: list[_Root | None] = [None] * len(points)
     groups: dict[tuple, list[int]] = {}
@@ -260,7 +262,7 @@ def _solve_points(points: list[_Point], jit: bool | None = None) -> list[_Root]:
         for start in range(0, len(members), _BATCH):
             chunk = members[start : start + _BATCH]
             started = time.perf_counter()
-            batch = _Batch([points[k] for k in chunk], _grid([points[k] for k in chunk], jit))
+            batch = _Batch([points[k] for k in chunk], _grid([points[k] for k in chunk], jit, step))
             found = _solve_batch(batch)
             share = (time.perf_counter() - started) / len(chunk)
             for k, root in zip(chunk, found):
@@ -284,14 +286,64 @@ def _flown(verification) -> CollocationTrajectory | None:
 
 
 def _verifications(points: list[_Point], roots: list[_Root]) -> list[Verification | None]:
-    """The re-simulation of every answer (a root, or ambient), all verified together; None for the other points."""
+    """The re-simulation of every answer (a root, or ambient), all verified together; None for the other points.
+
+    Each root's ``error`` is set from its re-simulated flight (the error check of the module notes).
+    """
     answered = [k for k, root in enumerate(roots) if root.status in _ANSWERS]
     found = verify_launches([_released(points[k], roots[k].temperature) for k in answered],
                             [points[k].flight.clearance for k in answered], [points[k].limit for k in answered])
     verifications: list[Verification | None] = [None] * len(points)
     for k, verification in zip(answered, found):
         verifications[k] = verification
+    checked = [k for k in answered if roots[k].status == "root"]
+    for k, margin in zip(checked, _verified_margins([points[k] for k in checked], [verifications[k] for k in checked])):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            roots[k].error = float(abs(margin - roots[k].margin) / roots[k].slope)
     return verifications
+
+
+def _verified_margins(points: list[_Point], verifications: list[Verification]) -> np.ndarray:
+    """g of each verification's re-simulated flight (NaN where it has none to measure), as the batch flights' g.
+
+    On its samples every :data:`_CHECK_SPACING` counted back from its last (the flight's end is kept: a
+    flight of ``horizon: auto`` ends just past its last edge).
+    """
+    margins = np.full(len(points), np.nan)
+    groups: dict[tuple, list[int]] = {}
+    for j, (point, verification) in enumerate(zip(points, verifications)):
+        flight = verification.trajectory
+        if flight is not None and flight.t.size >= 2 and flight.t.size == verification.t.size:  # not cut at a contact
+            groups.setdefault((flight.step, point.key()[-1]), []).append(j)  # the same sampling, the same edges
+    for (step, _), members in groups.items():
+        flights = [verifications[j].trajectory for j in members]
+        stride = max(1, int(_CHECK_SPACING / step + 1e-9))
+        index = [flights[0].state_names.index(name) for name in ("x", "z", "vz")]
+        taken = [f.states[(f.t.size - 1) % stride :: stride] for f in flights]  # views
+        longest = max(len(t) for t in taken)
+        states = np.full((len(members), 3, longest), np.nan)
+        for row, samples in enumerate(taken):
+            for column, i in enumerate(index):
+                states[row, column, : len(samples)] = samples[:, i]
+        sampled = Flights(states, stride * step, np.array([len(t) - 1 for t in taken]), np.ones(len(members), bool))
+        margins[members] = clearance_margins(sampled, 0, 1, 2, _profiles([points[j] for j in members]))
+    return margins
+
+
+def _verified(points: list[_Point], roots: list[_Root], jit: bool | None) -> tuple[list[_Root], list[Verification | None]]:
+    """The roots after the error check, and their verifications (see the module notes): a root whose error exceeds
+    :data:`TOLERANCE` is solved again at half the step, and verified again, at most :data:`_HALVINGS` times."""
+    roots = list(roots)
+    verifications = _verifications(points, roots)
+    for halvings in range(1, _HALVINGS + 1):
+        again = [k for k, root in enumerate(roots) if root.status == "root" and not root.error <= TOLERANCE]
+        if not again:
+            break
+        redone = _solve_points([points[k] for k in again], jit, STEP * 0.5**halvings)
+        for k, root, verification in zip(again, redone, _verifications([points[k] for k in again], redone)):
+            root.seconds += roots[k].seconds
+            roots[k], verifications[k] = root, verification
+    return roots, verifications
 
 
 def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None,
@@ -349,7 +401,7 @@ def solve(scenarios: list, jit: bool | None = None) -> list[OptimizationResult]:
 
 def _solved(points: list[_Point], jit: bool | None) -> list[OptimizationResult]:
     roots, grounds = _roots(points, jit)
-    verifications = _verifications(points, roots)
+    roots, verifications = _verified(points, roots, jit)
     return [_result(point, root, grounds.get(k), verifications[k]) for k, (point, root) in enumerate(zip(points, roots))]
 
 
@@ -360,9 +412,8 @@ def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[in
     grounds = {}
     if unreached:
         ground_points = [_ground_only_point(points[k]) for k in unreached]
-        ground_roots = _solve_points(ground_points, jit)
-        for k, ground_point, ground_root, verification in zip(unreached, ground_points, ground_roots,
-                                                               _verifications(ground_points, ground_roots)):
+        ground_roots, ground_verifications = _verified(ground_points, _solve_points(ground_points, jit), jit)
+        for k, ground_point, ground_root, verification in zip(unreached, ground_points, ground_roots, ground_verifications):
             grounds[k] = _result(ground_point, ground_root, verification=verification)
             roots[k].seconds += ground_root.seconds
     return roots, grounds

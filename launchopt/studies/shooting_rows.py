@@ -18,7 +18,7 @@ from ..scenario import scenario_from_dict
 from .execute import PointResult, exception_outcome, failed_outcome
 from .keys import apply_inputs
 from .results import flatten, make_row
-from .shooting import _Point, _prepare, _result, _roots, _verifications
+from .shooting import _Point, _prepare, _result, _roots, _verified
 from .tasks import EVENTS
 
 __all__ = ["shooting_results"]
@@ -63,7 +63,9 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
         members = [index for index in indices[position : position + size] if index in solved]
         started = time.perf_counter()
         try:
-            verified = dict(zip(members, _verifications([prepared[i] for i in members], [solved[i][1] for i in members])))
+            checked, verifications = _verified([prepared[i] for i in members], [solved[i][1] for i in members], None)
+            verified = dict(zip(members, verifications))
+            solved.update({index: (solved[index][0], root) for index, root in zip(members, checked)})
         except Exception as exc:  # noqa: BLE001 - as below: these points' rows fail, the study goes on
             verified = {}
             for index in members:
