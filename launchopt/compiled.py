@@ -27,7 +27,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["compiled", "jit_enabled", "jit_setting", "compiler_available", "cache_directory", "evaluate"]
+__all__ = ["compiled", "compiled_as", "jit_enabled", "jit_setting", "compiler_available", "cache_directory", "evaluate"]
 
 _NOTICED: set[str] = set()
 #: Optimisation flags (-O3 rather than -O2: BENCHMARKS.md). -ffp-contract=off: no fused
@@ -86,15 +86,33 @@ def compiled(function: ca.Function, enable: bool | None = None) -> ca.Function:
     """
     if not (jit_enabled() if enable is None else enable):
         return function
+    if _compiler() is None:
+        _notice("no C compiler found (set CC): using interpreted CasADi functions")
+        return function
+    return compiled_as(function.name(), function.serialize(), lambda: function, enable=True)
+
+
+def compiled_as(name: str, identity: str, build, enable: bool | None = None) -> ca.Function:
+    """The Function ``build()`` would return (named ``name``), compiled to C, from the disk cache when there.
+
+    As :func:`compiled`, but the library is named by a hash of ``identity``,
+    a text the caller gives that determines the Function (the serialisation of
+    the smaller Functions it is made of, and the layout around them), so that a
+    Function whose own serialisation is costly (a large map: ~40 ms) is neither
+    serialised nor even built when its library is on disk. ``build`` is called
+    only to compile it, or when it cannot be compiled (the interpreted Function).
+    """
+    if not (jit_enabled() if enable is None else enable):
+        return build()
     compiler = _compiler()
     if compiler is None:
         _notice("no C compiler found (set CC): using interpreted CasADi functions")
-        return function
-    key = hashlib.sha256((function.serialize() + " ".join(_FLAGS)).encode()).hexdigest()[:20]
-    name = function.name()
+        return build()
+    key = hashlib.sha256((identity + " ".join(_FLAGS) + ca.__version__).encode()).hexdigest()[:20]
     directory = cache_directory()
     library = directory / f"{name}_{key}.so"
     if not library.exists():
+        function = build()
         try:
             _build(function, name, key, directory, library, compiler)
         except (OSError, subprocess.SubprocessError, RuntimeError) as exc:  # SubprocessError: failed or timed out

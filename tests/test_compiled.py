@@ -103,6 +103,40 @@ def test_compiled_grid_and_batch_equal_interpreted(case_u, tmp_path, monkeypatch
 
 
 @pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler on this machine")
+def test_a_grid_compiled_with_its_map_equals_the_map_of_the_interpreted_grid(case_u, tmp_path, monkeypatch):
+    # compiled_mapped_grid (the shooting's flights): the same arithmetic as the interpreted grid mapped over the
+    # packs, to 1e-12 relative (C and the CasADi VM: the same operations in the same order). Its library is
+    # named by the step's serialisation: found again on disk without building the grid (a fresh cache of
+    # the process), and another model (other parameters folded to zero) gets another library.
+    from launchopt.compiled import evaluate
+    from launchopt.integrate import packed
+
+    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
+    model = build_model(model_options(case_u))
+    packs, pack, steps = 3, packed.PACK, 50
+    fast = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, (), pack)
+    slow = packed.sample_grid(model.options, Method.RK4, steps, False, (), pack).map(packs)
+    rng = np.random.default_rng(5)
+    x0 = model.scenario_initial_state(case_u)[:, None] + rng.normal(0.0, 1.0, (model.n_states, packs * pack)) * [[5.0], [2.0], [3.0], [1.0], [4.0], [0.0]]
+    p = np.tile(model.parameters(case_u)[:, None], (1, packs * pack))
+    args = (x0, np.zeros((model.n_controls, steps * packs)), p, np.full((1, packs), 0.1))
+    np.testing.assert_allclose(evaluate(fast, *args)[0], evaluate(slow, *args)[0], rtol=1e-12, atol=1e-12)
+    assert len(list(tmp_path.glob("*.so"))) == 1
+
+    def not_built(*args, **kwargs):
+        raise AssertionError("the grid was built although its library is on disk")
+
+    monkeypatch.setattr(packed, "sample_grid", not_built)
+    again = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, (), pack)
+    np.testing.assert_array_equal(evaluate(again, *args)[0], evaluate(fast, *args)[0])
+    monkeypatch.undo()
+    monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
+    zeros = tuple(int(j) for j in np.nonzero(model.parameters(case_u) == 0.0)[0])
+    packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, zeros, pack)
+    assert len(list(tmp_path.glob("*.so"))) == 2
+
+
+@pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler on this machine")
 @pytest.mark.parametrize("threads", [1, 2])
 @pytest.mark.parametrize("after_contact", ["continue", "stop"])
 def test_threaded_compiled_batch_equals_one_interpreted_launch_at_a_time(case_u, tmp_path, monkeypatch, threads, after_contact):

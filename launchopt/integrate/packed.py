@@ -11,18 +11,20 @@ of a launch one contiguous row. Timings: BENCHMARKS.md.
 from __future__ import annotations
 
 import functools
+import hashlib
 import os
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from ..compiled import compiled, evaluate
+from ..compiled import compiled, compiled_as, evaluate
 from ..model import build_model
 from ..params import Method
 from .fixed_step import contact_parts, contact_select
 from .methods import integrator
 
-__all__ = ["PACK", "sample_grid", "mapped_grid", "integrate_packs", "available_cpus", "thread_budget"]
+__all__ = ["PACK", "sample_grid", "mapped_grid", "compiled_mapped_grid", "integrate_packs", "available_cpus", "thread_budget"]
 
 #: Launches integrated together in one grid Function.
 PACK = 4
@@ -104,6 +106,44 @@ def mapped_grid(options, method: Method, n_steps: int, packs: int, jit: bool, th
     """
     grid = sample_grid(options, method, n_steps, jit, zeros, pack, substeps)
     return grid.map(packs, "thread", threads) if threads > 1 else grid.map(packs)
+
+
+@functools.lru_cache(maxsize=32)
+def compiled_mapped_grid(options, method: Method, n_steps: int, packs: int, threads: int, zeros: tuple[int, ...] = (),
+                         pack: int = 1) -> ca.Function:
+    """:func:`mapped_grid` compiled with its map: ``packs`` packs, in ``threads`` threads (``packs`` a multiple of ``threads``).
+
+    Each thread's map of ``packs / threads`` packs is one compiled library
+    (:func:`~launchopt.compiled.compiled_as`, named by the serialisation of the
+    step and this layout, so nothing is built or serialised when it is on
+    disk), then mapped over the threads. Building a map of a compiled grid
+    costs CasADi ~0.23 ms a pack (64 packs: ~15 ms) and serialising the grid for
+    its cache key ~6 ms, in every process: a study of a few hundred points paid
+    ~50 ms for them. The price is a compilation per map size, once per machine
+    (~0.3 s for 200 RK4 steps), so it suits short grids: the shooting's chunks.
+    """
+    if packs % threads:
+        raise ValueError(f"compiled_mapped_grid: {packs} packs do not split into {threads} threads")
+    per = packs // threads
+    name = f"samples_{method.value}_grid_{n_steps}_x{pack}_map{per}"
+
+    def build() -> ca.Function:
+        mapped = sample_grid(options, method, n_steps, False, zeros, pack).map(per)
+        inputs = mapped.mx_in()
+        return ca.Function(name, inputs, mapped.call(inputs), mapped.name_in(), mapped.name_out())
+
+    inner = compiled_as(name, f"{_grid_identity(options, method, zeros)} steps {n_steps} pack {pack} map {per}", build, enable=True)
+    return inner.map(threads, "thread", threads) if threads > 1 else inner
+
+
+@functools.lru_cache(maxsize=8)
+def _grid_identity(options, method: Method, zeros: tuple[int, ...]) -> str:
+    """What determines :func:`sample_grid`'s Function (no ground contact) but its sizes: the serialised step, and the layout
+    around it (this module's source and fixed_step's, hashed)."""
+    plain, _, _ = contact_parts(build_model(options), integrator(method).tableau, method.value, zeros, 1)
+    here = Path(__file__).parent
+    layout = hashlib.sha256(b"".join((here / module).read_bytes() for module in ("packed.py", "fixed_step.py"))).hexdigest()
+    return f"sample_grid {method.value} zeros {zeros} layout {layout}\n{plain.serialize()}"
 
 
 def integrate_packs(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,

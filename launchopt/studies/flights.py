@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..integrate import PACK, integrate_packs, mapped_grid
+from ..integrate.packed import compiled_mapped_grid
 from ..params import Method
 
 __all__ = ["CHUNK_STEPS", "Grid", "Flights", "fly", "clearance_margins"]
@@ -119,7 +120,7 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     while active.any() and done < grid.steps:
         rows = np.nonzero(active)[0]
         packs = _packs_for(rows.size, grid.packs)
-        mapped = mapped_grid(grid.options, Method.RK4, chunk, packs, grid.jit, min(grid.threads, packs), grid.zeros, PACK)
+        mapped = _mapped(grid, chunk, packs)
         piece = np.full((count, n_states, chunk), np.nan)
         states = np.concatenate([integrate_packs(mapped, packs, current[part], controls, p[part], grid.step, PACK)
                                  for part in np.array_split(rows, -(-rows.size // (packs * PACK)))])
@@ -137,6 +138,19 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     if not grid.auto:
         passed = ~np.isfinite(grid.end_distance) | (np.nanmax(states[:, ix, :], axis=1) > grid.end_distance)
     return Flights(states, grid.step, end, passed)
+
+
+def _mapped(grid: Grid, chunk: int, packs: int):
+    """The grid of ``chunk`` steps over ``packs`` packs: compiled with its map when ``grid.jit``, in one thread.
+
+    A map over threads is a CasADi Map to build in every process, ~0.5 us an output (a 2-thread map of 64
+    packs: ~37 ms), which the flights of a few hundred points do not earn back: issue 17's envelope took
+    0.58-0.64 s in one thread against 0.62-0.66 s in two (200 points), 1.65-1.83 s against 1.70-1.85 s
+    (1,000 points; whole commands in alternation, medians of 5).
+    """
+    if not grid.jit:
+        return mapped_grid(grid.options, Method.RK4, chunk, packs, False, min(grid.threads, packs), grid.zeros, PACK)
+    return compiled_mapped_grid(grid.options, Method.RK4, chunk, packs, 1, grid.zeros, PACK)
 
 
 def _packs_for(launches: int, most: int) -> int:
