@@ -1,7 +1,5 @@
 """``python -m launchopt`` is the ``launchopt`` command."""
 
-import sys
+from .cli import run
 
-from .cli import main
-
-sys.exit(main())
+run()
