@@ -55,6 +55,11 @@ def test_grid_yields_one_row_per_point_in_input_order_with_failures(base, tmp_pa
     record = json.loads((tmp_path / "out" / "study.json").read_text())
     assert record["status"] == "complete" and record["counts"]["failures"] == 4 and record["counts"]["successes"] == 8
     assert record["versions"]["casadi"] and record["versions"]["numpy"] and record["study"]["fingerprint"] == study.fingerprint()
+    import casadi
+    import matplotlib
+
+    # the versions of the code that ran (the figures drew with matplotlib), as the packages report them
+    assert record["versions"]["casadi"] == casadi.__version__ and record["versions"]["matplotlib"] == matplotlib.__version__
     assert record["runs"][0]["computed"] == 12 and record["runs"][0]["wall_s"] > 0
     assert {p.name for p in report.figures} == {"contour_max_height_m.png", "sweep_max_height_m.png"}
     for path in report.figures:

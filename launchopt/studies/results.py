@@ -18,7 +18,7 @@ import io
 import json
 import math
 import platform
-from importlib import metadata
+import sys
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -48,7 +48,9 @@ RESULTS_NAME = "results.csv"
 STUDY_NAME = "study.json"
 LEADING = ("index",)
 STATUS_COLUMNS = ("success", "status", "message")
-_VERSIONED = ("launchopt", "casadi", "numpy", "matplotlib", "pyyaml", "pint", "dask", "distributed", "tqdm")
+#: The packages whose versions a study records, and their modules.
+_VERSIONED = {"launchopt": "launchopt", "casadi": "casadi", "numpy": "numpy", "matplotlib": "matplotlib", "pyyaml": "yaml",
+              "pint": "pint", "dask": "dask", "distributed": "distributed", "tqdm": "tqdm"}
 
 
 class ResultsMismatchError(LaunchoptError, ValueError):
@@ -162,13 +164,19 @@ def read_results(path: str | Path) -> dict[int, dict[str, str]]:
 
 
 def package_versions(extra: Iterable[str] = ()) -> dict[str, str | None]:
-    """Versions of Python and the packages a study depends on (None: not installed)."""
+    """Versions of Python and of the packages a study depends on, as this process runs them (None: not used by it).
+
+    Each is its module's ``__version__``, for the modules this process has
+    imported: the code that computed the results (a study without plots
+    never imports matplotlib). ``extra``: more module names. Read from the
+    modules, not from the installed metadata: that took ~20 ms a study
+    (importlib.metadata's import, and a METADATA file parsed for each package).
+    """
     versions: dict[str, str | None] = {"python": platform.python_version()}
-    for name in (*_VERSIONED, *extra):
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
+    for name, module in (*_VERSIONED.items(), *((name, name) for name in extra)):
+        loaded = sys.modules.get(module)
+        version = getattr(loaded, "__version__", None)
+        versions[name] = str(version) if version is not None else None
     return versions
 
 

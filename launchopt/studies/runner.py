@@ -312,7 +312,8 @@ def _compute(study, work, rows, runs, started, wall_start, executor, workers, ch
         counts = _counts(study, rows)
         estimate = counts.pop("estimate")
         run.update(computed=len(rows) - reused, wall_s=time.perf_counter() - wall_start, points_s=point_seconds, finished=_now())
-        record.update(status=status, counts=counts, estimate=None if estimate is None else estimate.as_dict())
+        record.update(status=status, counts=counts, estimate=None if estimate is None else estimate.as_dict(),
+                      versions=package_versions())  # the packages this run has used by now
         write_study_json(work / STUDY_NAME, record)
 
     write_study_json(work / STUDY_NAME, record)  # first the record, so a results file always has one
@@ -354,6 +355,7 @@ def _figures(study: Study, work: Path, rows: dict, record: dict) -> tuple[Path, 
     paths = tuple(write_study_figures(study, rows, work))
     record["runs"][-1]["figures_s"] = time.perf_counter() - figure_start
     record["figures"] = [p.name for p in paths]
+    record["versions"] = package_versions()  # matplotlib's too, now that it drew them
     skipped = [o for o in study.outputs if not any(o in row for row in rows.values())]
     if skipped:
         record["figures_skipped"] = {o: "no point has this summary field (misspelt, or every point failed)" for o in skipped}
