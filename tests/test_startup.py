@@ -7,6 +7,7 @@ or Dask; a one-point simulation and study with the usual units never build pint'
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -89,3 +90,22 @@ def test_simulate_and_optimize_stay_functions_whatever_is_imported_first():
             "from launchopt import simulate, optimize\n"
             "assert simulate.__module__ == 'launchopt.simulate' and optimize.__module__ == 'launchopt.optimize'\n")
     _loaded_after(code)  # check=True: an assertion error fails the run
+
+
+@pytest.mark.parametrize("given", [None, "3"])
+def test_the_command_runs_openblas_in_one_thread_unless_told(given, tmp_path):
+    # The command (cli.run) sets OPENBLAS_NUM_THREADS=1 before NumPy is imported, where the environment sets
+    # nothing; a value given is kept. Read in the child as NumPy's OpenBLAS sees it (its environment at exit),
+    # after a one-point simulation has imported NumPy.
+    scenario = ROOT / "problems" / "daidzic_case_u.yaml"
+    probe = ("import atexit, os, sys\n"
+             "atexit.register(lambda: print('threads', os.environ.get('OPENBLAS_NUM_THREADS'), 'numpy' in sys.modules))\n"
+             f"sys.argv = ['launchopt', 'simulate', {str(scenario)!r}, '--out', {str(tmp_path / 'out')!r}, '--no-plots', '--quiet']\n"
+             "from launchopt.cli import run\n"
+             "run()\n")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == f"threads {given or '1'} True"

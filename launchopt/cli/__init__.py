@@ -136,7 +136,14 @@ def run() -> None:
     are closed where written (atomically), and the standard streams are flushed
     at exit regardless. Only here, not in :func:`main`, which tests and scripts
     call many times in one process.
+
+    OpenBLAS (NumPy's, and CasADi's for Ipopt's linear solver) runs in one thread
+    unless ``OPENBLAS_NUM_THREADS`` says otherwise: its thread pool, started when
+    NumPy is imported, cost ~50 ms of every command on a 2-CPU machine (``import
+    numpy`` 0.16-0.18 s against 0.09-0.14 s), and launchopt's arithmetic is not
+    BLAS's (element-wise arrays, compiled grids, small sparse NLPs).
     """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before NumPy's import: the command has imported none yet
     code = main()
     gc.freeze()
     sys.exit(code)
