@@ -28,7 +28,7 @@ is what the bracketing of :mod:`launchopt.studies.bracket` needs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -85,10 +85,6 @@ class Grid:
     threads: int = 1
     zeros: tuple[int, ...] = ()
     packs: int = 1
-
-    def halved(self) -> "Grid":
-        """The same flights at half the step (the error check)."""
-        return replace(self, step=0.5 * self.step, steps=2 * self.steps)
 
 
 @dataclass(frozen=True)
