@@ -26,7 +26,6 @@ import io
 import json
 import math
 import os
-import secrets
 import shutil
 import tempfile
 from pathlib import Path
@@ -294,6 +293,8 @@ def replace_directory(staging: str | Path, path: str | Path, inputs: tuple = (),
             if not force and path.is_dir() and any(path.iterdir()):
                 raise OutputExistsError(f"{path}: output directory exists and is not empty (written meanwhile by another run)")
             check_replaceable(path, inputs)
+            import secrets  # only a forced replacement names a folder at random
+
             old = path.parent / f".{path.name}{_OLD}{secrets.token_hex(4)}"
             os.rename(path, old)
             try:

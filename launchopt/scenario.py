@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 from .atmosphere import isa_pressure, isa_temperature, pressure_altitude
 from .errors import ParameterError, ScenarioError, brief, printable
@@ -39,7 +39,9 @@ from .units import to_si
 from .yamlio import read_yaml
 from .schema import ROBUST_SCHEMA
 from .settings import RobustSettings
-from .uncertainty import Uncertainty, parse_uncertainty, scenario_at
+
+if TYPE_CHECKING:  # the uncertainty: block is read by the functions that meet one
+    from .uncertainty import Uncertainty
 
 __all__ = ["load_scenario", "scenario_from_dict", "read_yaml", "SCHEMA"]
 
@@ -209,6 +211,8 @@ def _optimize(data: Mapping, source: str | None) -> OptimizeSettings | None:
         raise ScenarioError("the uncertain values are read by optimize.robust (method: worst_case | chance); add it to the optimize: "
                             "block (without it a task plans for the scenario's own values only)", source, "uncertainty")
     if "uncertainty" in data:
+        from .uncertainty import parse_uncertainty
+
         values["uncertainty"] = parse_uncertainty(data["uncertainty"], SCHEMA, source, lists={"wind.gusts": GUST_SCHEMA})
     return _build(OptimizeSettings, values, "optimize", data, source)
 
@@ -216,6 +220,8 @@ def _optimize(data: Mapping, source: str | None) -> OptimizeSettings | None:
 def _check_uncertain_values(scenario: Scenario, uncertainty: Uncertainty, source: str | None) -> None:
     """Every uncertain value the robust task may fly must make a valid scenario: each bound (a normal value: its
     1e-6 and 1 - 1e-6 quantiles), one key at a time."""
+    from .uncertainty import scenario_at
+
     for value in uncertainty.values:
         low, high = value.distribution.bounds
         if not value.distribution.bounded:

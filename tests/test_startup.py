@@ -2,7 +2,9 @@
 
 Each check runs in a fresh interpreter and reads ``sys.modules``: ``launchopt --help`` and the
 help of the commands that need no model loads neither CasADi nor NumPy, pint, SciPy, matplotlib
-or Dask; a one-point simulation and study with the usual units never build pint's registry.
+or Dask; a one-point simulation and study with the usual units never build pint's registry; a
+one-decision study (the shooting solver) with one worker loads neither the NLP machinery nor the
+process pools nor ``simulate_many``'s batch code.
 """
 
 from __future__ import annotations
@@ -89,3 +91,40 @@ def test_simulate_and_optimize_stay_functions_whatever_is_imported_first():
             "from launchopt import simulate, optimize\n"
             "assert simulate.__module__ == 'launchopt.simulate' and optimize.__module__ == 'launchopt.optimize'\n")
     _loaded_after(code)  # check=True: an assertion error fails the run
+
+
+#: What the shooting solver of a one-decision study never runs, with one worker: the collocation NLP and
+#: its driver, the robust tasks, simulate_many's batch code, the Monte Carlo pieces, the process pools,
+#: statistics' NormalDist.
+SHOOTING_LAZY = (
+    "launchopt.ocp.nlp", "launchopt.ocp.launch", "launchopt.ocp.phases", "launchopt.ocp.driver", "launchopt.ocp.warm",
+    "launchopt.ocp.values", "launchopt.ocp.shared", "launchopt.ocp.robust", "launchopt.ocp.chance",
+    "launchopt.ocp.montecarlo", "launchopt.ocp.worst_case", "launchopt.studies.batch", "launchopt.studies.quantity",
+    "launchopt.uncertainty.reader", "launchopt.uncertainty.values", "multiprocessing", "concurrent.futures", "statistics",
+)
+
+
+def test_a_one_decision_study_with_one_worker_stays_light(tmp_path):
+    text = (ROOT / "problems" / "study_launch_envelope.yaml").read_text()
+    grid = "    wind.speed: {start: 0 kn, stop: 16 kn, num: 9}\n    balloon.inert_mass: [700 kg, 750 kg, 800 kg, 850 kg, 900 kg]\n"
+    assert grid in text  # the example's grid, made one point below
+    study = tmp_path / "one.yaml"
+    study.write_text(text.replace(grid, "    wind.speed: [8 kn]\n"))
+    out = tmp_path / "out"
+    argv = ["study", str(study), "--out", str(out), "--workers", "1", "--no-plots", "--quiet"]
+    # sys.modules read in the child at the end of the run (main returns the exit code: 0, the point solved)
+    code = ("import sys\n"
+            "from launchopt.cli import main\n"
+            f"code = main({argv!r})\n"
+            f"print(code, ','.join(m for m in {SHOOTING_LAZY!r} if m in sys.modules))\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    status, _, loaded = result.stdout.strip().splitlines()[-1].partition(" ")
+    assert status == "0", result.stdout + result.stderr
+    assert "shooting" in (out / "results.csv").read_text()  # the one-decision path: solved by shooting
+    assert loaded == "", f"loaded by a one-worker shooting study: {loaded}"
+    # and the public API still reaches them on demand
+    _loaded_after("from launchopt.ocp import solve, NlpBuilder, Objective, min_fuel\n"
+                  "from launchopt.studies import simulate_many, ProcessExecutor, wilson_interval\n"
+                  "from launchopt.uncertainty import parse_uncertainty, scenario_at, Distribution\n"
+                  "import launchopt.ocp.driver as driver, launchopt.ocp.launch as launch\n"
+                  "assert driver.diagnose.__module__ == 'launchopt.ocp.verdicts' and launch.Objective is Objective\n")

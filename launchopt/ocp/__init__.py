@@ -36,26 +36,37 @@ Example::
     fuel.fuel, fuel.schedule.describe(), fuel.pilot_plan.burns, fuel.pilot_plan.message
 """
 
-from .collocation import CollocationMethod, CollocationScheme, collocation_defects, collocation_scheme, interval_times
-from .driver import solve
-from .fuel import DEFAULT_FUEL_WEIGHT, fuel_task, min_fuel
-from .launch import DEFAULT_IPOPT_OPTIONS, FINAL_FUEL, RELEASE_TEMPERATURE, Objective
-from .nlp import IPOPT_LINEAR_SOLVER, IPOPT_QUIET, BuiltNlp, NlpBuilder, NlpSolution
-from .plan import DEFAULT_MIN_BURN, PilotPlan, pilot_burns
-from .result import CollocationTrajectory, OptimizationResult, OptimizationStatus, Task, status_from_ipopt
-from .schedule import BurnerSchedule, hottest_schedule, simulate_schedule, verify_schedule
-from .spec import Constraints, Controls, Diagnosis, Flight, SolveOptions, Specification, Words
-from .tasks import DEFAULT_SMOOTH_ABS, TASKS, min_launch_temperature, release_temperature_task, run_task
-from .verify import (
-    CLIMB_RATE_TOLERANCE,
-    HEIGHT_TOLERANCE,
-    TEMPERATURE_TOLERANCE,
-    CheckKind,
-    ConstraintCheck,
-    Verification,
-    check_flight,
-    verify_launch,
-)
+#: Public names and the submodule each lives in, imported on first use (PEP 562): the shooting solver of a
+#: one-decision study imports a few light submodules (result, spec, tasks, verify, verify_many) and
+#: should not load the NLP machinery (nlp, launch, phases, collocation, driver, robust tasks) it never runs.
+_LAZY = {
+    "CollocationMethod": ".collocation", "CollocationScheme": ".collocation", "collocation_defects": ".collocation", "collocation_scheme": ".collocation", "interval_times": ".collocation",
+    "solve": ".driver",
+    "DEFAULT_FUEL_WEIGHT": ".fuel", "fuel_task": ".fuel", "min_fuel": ".fuel",
+    "DEFAULT_IPOPT_OPTIONS": ".objective", "FINAL_FUEL": ".objective", "RELEASE_TEMPERATURE": ".objective", "Objective": ".objective",
+    "IPOPT_LINEAR_SOLVER": ".nlp", "IPOPT_QUIET": ".nlp", "BuiltNlp": ".nlp", "NlpBuilder": ".nlp", "NlpSolution": ".nlp",
+    "DEFAULT_MIN_BURN": ".plan", "PilotPlan": ".plan", "pilot_burns": ".plan",
+    "CollocationTrajectory": ".result", "OptimizationResult": ".result", "OptimizationStatus": ".result", "Task": ".result", "status_from_ipopt": ".result",
+    "BurnerSchedule": ".schedule", "hottest_schedule": ".schedule", "simulate_schedule": ".schedule", "verify_schedule": ".schedule",
+    "Constraints": ".spec", "Controls": ".spec", "Diagnosis": ".spec", "Flight": ".spec", "SolveOptions": ".spec", "Specification": ".spec", "Words": ".spec",
+    "DEFAULT_SMOOTH_ABS": ".tasks", "TASKS": ".tasks", "min_launch_temperature": ".tasks", "release_temperature_task": ".tasks", "run_task": ".tasks",
+    "CLIMB_RATE_TOLERANCE": ".verify", "HEIGHT_TOLERANCE": ".verify", "TEMPERATURE_TOLERANCE": ".verify", "CheckKind": ".verify", "ConstraintCheck": ".verify", "Verification": ".verify", "check_flight": ".verify", "verify_launch": ".verify",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    # __import__, not importlib.import_module: the same import, and one that -X importtime reports
+    value = getattr(__import__(module[1:], globals(), None, [name], 1), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "Constraints",

@@ -30,9 +30,8 @@ from ..obstacles import ClearanceRequirement
 from ..params import Scenario, ThermalModel
 from ..settings import Task
 from .collocation import CollocationMethod
-from .driver import solve
 from .horizon import planned_flight
-from .launch import FINAL_FUEL
+from .objective import FINAL_FUEL
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
 from .result import OptimizationResult
 from .solution import check_inputs
@@ -176,4 +175,6 @@ def min_fuel(
         INFEASIBLE with the constraint named.
     """
     spec = fuel_task(scenario, clearance, intervals=intervals, min_burn=min_burn, **arguments)
+    from .driver import solve  # the NLP machinery, loaded when a task is solved
+
     return solve(spec, SolveOptions(intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution))

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario
-from .launch import FlightNlp, PhasePlan
 from .result import CollocationTrajectory
 from .schedule import BurnerSchedule
+
+if TYPE_CHECKING:  # annotations only: the NLP machinery loads when a task is solved
+    from .launch import FlightNlp, PhasePlan
 
 __all__ = ["celsius", "check_inputs", "node_times", "collocation_trajectory", "burner_schedule"]
 

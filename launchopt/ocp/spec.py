@@ -32,7 +32,7 @@ from ..obstacles import ClearanceRequirement
 from ..params import Scenario
 from ..settings import Task
 from .collocation import CollocationMethod, CollocationScheme, collocation_scheme
-from .launch import DEFAULT_IPOPT_OPTIONS, Objective
+from .objective import DEFAULT_IPOPT_OPTIONS, Objective
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
 from .solution import celsius
 from .verify import HEIGHT_TOLERANCE

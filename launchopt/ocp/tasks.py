@@ -21,19 +21,16 @@ from ..errors import ParameterError
 from ..obstacles import ClearanceRequirement
 from ..params import Scenario
 from ..settings import OptimizeSettings, RobustMethod, Task
-from .chance import solve_chance
 from .collocation import CollocationMethod
-from .driver import not_reached_result, solve
 from .fuel import DEFAULT_FUEL_WEIGHT, burner_inputs, fuel_task, min_fuel
 from .horizon import planned_flight
-from .launch import RELEASE_TEMPERATURE
+from .objective import RELEASE_TEMPERATURE
 from .plan import DEFAULT_MIN_BURN, DEFAULT_PLAN_RESOLUTION
 from .result import OptimizationResult
-from .robust import RobustProblem
 from .solution import check_inputs
 from .spec import DEFAULT_SMOOTH_ABS, Constraints, Controls, Diagnosis, Flight, SolveOptions, Specification, Words
+from .verdicts import not_reached_result
 from .verify import HEIGHT_TOLERANCE
-from .worst_case import solve_worst_case
 
 __all__ = ["DEFAULT_SMOOTH_ABS", "TASKS", "min_launch_temperature", "release_temperature_task", "not_reached_result", "run_task"]
 
@@ -168,6 +165,8 @@ def min_launch_temperature(
         never-exceed temperature (the best this balloon can do) is the
         diagnosis: if even it fails, INFEASIBLE, naming the constraint.
     """
+    from .driver import solve  # the NLP machinery, loaded when a task is solved
+
     spec = release_temperature_task(scenario, clearance, intervals=intervals, min_burn=min_burn, **arguments)
     return solve(spec, SolveOptions(intervals, method, degree, smooth_abs, tolerance, ipopt_options, min_burn, plan_resolution))
 
@@ -198,6 +197,10 @@ def _run_min_fuel(scenario: Scenario, settings: OptimizeSettings) -> Optimizatio
 
 def _robust(task: Task, scenario: Scenario, settings: OptimizeSettings) -> OptimizationResult:
     """The task over ``settings.uncertainty`` by ``settings.robust``'s method (:mod:`launchopt.ocp.robust`)."""
+    from .chance import solve_chance  # the robust methods and the NLP machinery, loaded when used
+    from .robust import RobustProblem
+    from .worst_case import solve_worst_case
+
     arguments = _task_arguments(settings)
     intervals = arguments.pop("intervals")
     if task is Task.MIN_FUEL:

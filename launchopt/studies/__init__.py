@@ -13,13 +13,32 @@ Dask executors), :mod:`.results` (results.csv, study.json), :mod:`.runner`
 (``simulate_many``), :mod:`.figures`.
 """
 
-from .batch import BATCH_COLUMNS, simulate_many
-from .execute import DaskExecutor, ExecutionError, ProcessExecutor, SerialExecutor
-from .quantity import EventEstimate, estimate_event, wilson_interval
-from .results import ResultsMismatchError
-from .runner import StudyReport, run_study
-from .spec import Study, StudyKind, load_study, study_from_dict
-from .tasks import EVENTS, TASKS
+#: Public names and the submodule each lives in, imported on first use (PEP 562): a study imports only
+#: what it runs (a one-decision study need not load ``simulate_many``'s batch machinery or the process pools).
+_LAZY = {
+    "BATCH_COLUMNS": ".batch", "simulate_many": ".batch",
+    "DaskExecutor": ".execute", "ExecutionError": ".execute", "ProcessExecutor": ".execute", "SerialExecutor": ".execute",
+    "EventEstimate": ".quantity", "estimate_event": ".quantity", "wilson_interval": ".quantity",
+    "ResultsMismatchError": ".results",
+    "StudyReport": ".runner", "run_study": ".runner",
+    "Study": ".spec", "StudyKind": ".spec", "load_study": ".spec", "study_from_dict": ".spec",
+    "EVENTS": ".tasks", "TASKS": ".tasks",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    # __import__, not importlib.import_module: the same import, and one that -X importtime reports
+    value = getattr(__import__(module[1:], globals(), None, [name], 1), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "BATCH_COLUMNS",

@@ -24,17 +24,15 @@ seconds (default :data:`NO_WORKER_TIMEOUT`) fails with :class:`ExecutionError`.
 
 from __future__ import annotations
 
-import concurrent.futures
 import contextlib
 import ctypes
-import multiprocessing
 import os
 import signal
 import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Iterator, Mapping, Protocol, Sequence
+from typing import TYPE_CHECKING, Any, Iterator, Mapping, Protocol, Sequence
 
 from ..errors import LaunchoptError, ScenarioError, SolverError, reraise_interrupt
 from ..integrate.packed import available_cpus  # noqa: F401 - studies import it from here
@@ -42,6 +40,9 @@ from ..scenario import scenario_from_dict
 from .keys import apply_inputs
 from .results import flatten, make_row
 from .tasks import EVENTS, load_task
+
+if TYPE_CHECKING:  # the process pools are imported where one starts: a run with --workers 1 needs none
+    import concurrent.futures
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
@@ -282,6 +283,10 @@ class ProcessExecutor:
         self.workers = workers
 
     def results(self, jobs: Sequence[ChunkJob]) -> Iterator[list[PointResult]]:
+        import concurrent.futures
+        import concurrent.futures.process
+        import multiprocessing
+
         context = multiprocessing.get_context("spawn")
         with _one_thread_per_worker():
             pool = concurrent.futures.ProcessPoolExecutor(

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from statistics import NormalDist
 from typing import Any, Iterable
 
 __all__ = ["wilson_interval", "EventEstimate", "estimate_event"]
@@ -40,6 +39,8 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
         raise ValueError(f"successes: expected a whole number in [0, {trials}], got {successes!r}")
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence: expected a value in (0, 1), got {confidence!r}")
+    from statistics import NormalDist  # statistics, fractions, decimal: ~3 ms, loaded when an interval is computed
+
     z = NormalDist().inv_cdf(0.5 + confidence / 2.0)
     n, p = float(trials), successes / trials
     denominator = 1.0 + z * z / n

@@ -18,7 +18,6 @@ import io
 import json
 import math
 import platform
-from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -163,6 +162,8 @@ def read_results(path: str | Path) -> dict[int, dict[str, str]]:
 
 def package_versions(extra: Iterable[str] = ()) -> dict[str, str | None]:
     """Versions of Python and the packages a study depends on (None: not installed)."""
+    from importlib import metadata  # ~8 ms to import: here, not at start-up
+
     versions: dict[str, str | None] = {"python": platform.python_version()}
     for name in (*_VERSIONED, *extra):
         try:

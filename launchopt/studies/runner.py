@@ -29,13 +29,12 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import raise_noted_interrupt
 from ..output import MARKER_NAME, OutputExistsError, check_replaceable, hold_directory, read_marker, replace_directory, staging_path, write_marker
 from .execute import ChunkJob, Executor, ProcessExecutor, SerialExecutor, WarmStartPlan, available_cpus
 from .progress import Progress
-from .quantity import EventEstimate, estimate_event
 from .results import (
     RESULTS_NAME,
     STUDY_NAME,
@@ -49,6 +48,9 @@ from .results import (
     write_study_json,
 )
 from .spec import Study, StudyKind, StudySolver
+
+if TYPE_CHECKING:
+    from .quantity import EventEstimate
 
 __all__ = ["StudyReport", "run_study", "default_chunk_size", "chunk_sizes"]
 
@@ -180,6 +182,8 @@ def _counts(study: Study, rows: dict) -> dict[str, Any]:
     successes = sum(row.get("success") == "True" for row in rows.values())
     estimate = None
     if study.kind is StudyKind.MONTE_CARLO and study.event is not None:
+        from .quantity import estimate_event  # a Monte Carlo study's event probability
+
         answers = [parse_cell(rows[i].get(f"event_{study.event}", "")) if i in rows else None for i in range(len(study))]
         estimate = estimate_event(answers, study.event, study.confidence)
     return {

@@ -49,7 +49,7 @@ from ..compiled import compiler_available, jit_setting
 from ..errors import ParameterError, ScenarioError
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
-from ..ocp.driver import diagnose, not_reached_result
+from ..ocp.verdicts import diagnose, not_reached_result
 from ..ocp.horizon import flight_end_words, flight_span, ground_only, not_reached_message
 from ..ocp.result import CollocationTrajectory, OptimizationResult, OptimizationStatus
 from ..ocp.solution import celsius

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..errors import ScenarioError, brief
 from ..scenario import read_yaml, scenario_from_dict
-from ..uncertainty import PARAMETER_NAMES, STUDY_KINDS, parse_distribution
+from ..uncertainty.distributions import PARAMETER_NAMES, STUDY_KINDS
 from .keys import KeyKind, StudyKey, apply_inputs, base_in_si, resolve_key, unit_text_of, value_to_si
 from .tasks import EVENTS, TaskSpec, parse_options, task_spec
 
@@ -390,6 +390,8 @@ def _distribution(key: StudyKey, raw: Any, source: str | None, where: str) -> tu
     """One distribution in SI, by the parser the ``uncertainty:`` block uses (:func:`launchopt.uncertainty.parse_distribution`)."""
     if key.kind is not KeyKind.NUMBER:
         raise ScenarioError(f"{key.path!r} is not a quantity; a Monte Carlo samples quantities only", source, where)
+    from ..uncertainty import parse_distribution  # the uncertainty: block's reader, loaded for a Monte Carlo study
+
     distribution, unit_text, _ = parse_distribution(raw, key.unit, source, where, kinds=STUDY_KINDS)
     return distribution.kind.value, list(distribution.parameters), unit_text
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from statistics import NormalDist
 
 import numpy as np
 
@@ -95,6 +94,8 @@ class Distribution:
             raise ValueError(f"expected probabilities in [0, 1], got {probability!r}")
         if self.kind is DistributionKind.NORMAL:
             mean, sd = self.parameters
+            from statistics import NormalDist  # statistics, fractions, decimal: ~3 ms, loaded when a normal is evaluated
+
             out = np.array([mean + sd * NormalDist().inv_cdf(float(min(max(v, 1e-300), 1.0 - 1e-16))) for v in q.ravel()])
             out = out.reshape(q.shape)
         elif self.kind is DistributionKind.TRIANGULAR:
@@ -112,6 +113,8 @@ class Distribution:
         v = np.asarray(value, dtype=float)
         if self.kind is DistributionKind.NORMAL:
             mean, sd = self.parameters
+            from statistics import NormalDist  # statistics, fractions, decimal: ~3 ms, loaded when a normal is evaluated
+
             out = np.array([NormalDist(mean, sd).cdf(float(x)) if sd > 0.0 else float(x >= mean) for x in v.ravel()]).reshape(v.shape)
         elif self.kind is DistributionKind.TRIANGULAR:
             low, mode, high = self.parameters
