@@ -93,8 +93,11 @@ class Flights:
 
     states: np.ndarray
     step: float
-    end: np.ndarray  #: index of each flight's last sample
+    end: np.ndarray  #: index of each flight's last sample (with ``horizon: auto``, the first at or after its end time)
     passed: np.ndarray  #: the flight passed the end distance (always True without one)
+    #: Each flight's end [s]: with ``horizon: auto`` the crossing of the end distance (the cubic through the four
+    #: samples around it) plus the tail, between samples; None: the time of its last sample.
+    end_time: np.ndarray | None = None
 
     def state(self, index: int) -> np.ndarray:
         return self.states[:, index, :]
@@ -133,7 +136,27 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     end = np.minimum(end, grid.steps)
     if not grid.auto:
         passed = ~np.isfinite(grid.end_distance) | (np.nanmax(states[:, ix, :], axis=1) > grid.end_distance)
-    return Flights(states, grid.step, end, passed)
+        return Flights(states, grid.step, end, passed)
+    end_time = grid.step * end.astype(float)
+    end_time[passed] = end_times(states[passed][:, ix, :], grid.step, grid.end_distance, grid.tail)
+    return Flights(states, grid.step, end, passed, np.minimum(end_time, grid.step * end))
+
+
+def end_times(x: np.ndarray, step: float, distance, tail) -> np.ndarray:
+    """Each flight's end with ``horizon: auto``: when ``x`` (flights x samples, every ``step``) first crosses ``distance``
+    (the cubic through the four samples around the crossing, as an obstacle's edge), plus ``tail``. [s]
+
+    ``distance`` and ``tail``: one for all flights, or one each. Every flight must cross it.
+    """
+    count = x.shape[0]
+    distance = np.broadcast_to(np.asarray(distance, dtype=float), (count,))
+    k = np.argmax(x >= distance[:, None], axis=1)  # the first sample at or beyond: the crossing is before it
+    rows = np.arange(count)
+    crossed = np.zeros(count)
+    moving = k > 0  # k == 0: released at or beyond it
+    if moving.any():
+        crossed[moving] = _crossing(x, rows[moving], k[moving] - 1, distance)
+    return step * crossed + np.broadcast_to(np.asarray(tail, dtype=float), (count,))
 
 
 def _mapped(grid: Grid, chunk: int, packs: int):
@@ -183,14 +206,22 @@ def clearance_margins(flights: Flights, ix: int, iz: int, ivz: int, profiles: li
     """
     x, z, vz = flights.state(ix), flights.state(iz), flights.state(ivz)
     samples = x.shape[1]
-    valid = np.arange(samples)[None, :] <= flights.end[:, None]
-    after_release = valid.copy()
+    index = np.arange(samples)[None, :]
+    valid = index <= flights.end[:, None]
+    end_time = flights.step * flights.end if flights.end_time is None else flights.end_time
+    ends = end_time / flights.step  # in samples
+    after_release = (index <= ends[:, None] + 1e-9) & valid
     after_release[:, 0] = False
     # The ground: the lowest point while descending (or below the ground), not the first samples of a
     # climb from the ground, whose few millimetres say nothing about coming back down (and would
-    # flatten the margin of every flight that clears); +inf for a flight that never descends.
+    # flatten the margin of every flight that clears); +inf for a flight that never descends. Up to
+    # the flight's end exactly: a flight still coming down there has its height at that instant,
+    # not at the sample after it (whose height, with the step, would move the answer by the step).
     coming_down = after_release & ((vz < 0.0) | (z < 0.0))
     margin = _least(z, coming_down, after_release)
+    rows = np.arange(x.shape[0])
+    z_end, vz_end = _at(z, rows, ends), _at(vz, rows, ends)
+    margin = np.where((ends > 0.0) & ((vz_end < 0.0) | (z_end < 0.0)), np.minimum(margin, z_end), margin)
     for distances, heights in profiles:
         margin = np.minimum(margin, _obstacle_margin(x, z, valid, distances, heights))
     return margin
@@ -232,18 +263,36 @@ def _edge_crossings(x, z, valid, edge: np.ndarray) -> tuple[np.ndarray, np.ndarr
     rows, k = np.nonzero((side[:, :-1] * side[:, 1:] < 0.0) & valid[:, 1:])
     if rows.size == 0:
         return rows, np.zeros(0)
-    finite = np.isfinite(x)
-    last = x.shape[1] - 1 - np.argmax(finite[:, ::-1], axis=1)  # each flight's last integrated sample
-    base = np.maximum(0, np.minimum(k - 1, last[rows] - 3))
-    nodes = base[:, None] + np.arange(4)[None, :]
-    xs, zs = x[rows[:, None], nodes] - edge[rows, None], z[rows[:, None], nodes]
+    return rows, _at(z, rows, _crossing(x, rows, k, edge))
+
+
+def _window(y: np.ndarray, rows: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four samples of each row of ``y`` around the position ``s`` (in samples), within its integrated ones, and their first index."""
+    finite = np.isfinite(y[rows])
+    last = y.shape[1] - 1 - np.argmax(finite[:, ::-1], axis=1)  # each flight's last integrated sample
+    base = np.maximum(0, np.minimum(np.floor(s).astype(int) - 1, last - 3))
+    return y[rows[:, None], base[:, None] + np.arange(4)[None, :]], base
+
+
+def _at(y: np.ndarray, rows: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``y`` of the flights ``rows`` at the positions ``s`` (in samples, between them): the cubic through the four around."""
+    nodes, base = _window(y, rows, s)
+    return _cubic(nodes, s - base)[0]
+
+
+def _crossing(x: np.ndarray, rows: np.ndarray, k: np.ndarray, edge: np.ndarray) -> np.ndarray:
+    """Where ``x`` of the flights ``rows`` crosses their ``edge`` between samples k and k + 1 (in samples): the
+    linear crossing, then Newton on the cubic through the four samples around, kept within the step."""
+    level = edge[rows]
+    f_lo, f_hi = x[rows, k] - level, x[rows, k + 1] - level
+    nodes, base = _window(x, rows, k.astype(float))
+    nodes = nodes - level[:, None]
     lo = (k - base).astype(float)
-    f_lo, f_hi = side[rows, k], side[rows, k + 1]
-    s = lo - f_lo / (f_hi - f_lo)  # the linear crossing, then Newton on the cubic, kept within the step
+    s = lo - f_lo / (f_hi - f_lo)
     for _ in range(_NEWTON_ITERATIONS):
-        value, slope = _cubic(xs, s)
+        value, slope = _cubic(nodes, s)
         s = np.clip(s - value / np.where(slope != 0.0, slope, 1.0), lo, lo + 1.0)
-    return rows, _cubic(zs, s)[0]
+    return base + s
 
 
 def _cubic(y: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -336,13 +336,18 @@ def _verified(points: list[_Point], roots: list[_Root], jit: bool | None) -> tup
     roots = list(roots)
     verifications = _verifications(points, roots)
     for halvings in range(1, _HALVINGS + 1):
-        again = [k for k, root in enumerate(roots) if root.status == "root" and not root.error <= TOLERANCE]
+        # not where the slope is not finite: the clearance jumps at the answer (a flight just short of an obstacle on
+        # the failing side), which no step measures
+        again = [k for k, root in enumerate(roots) if root.status == "root" and not root.error <= TOLERANCE and math.isfinite(root.slope)]
         if not again:
             break
         redone = _solve_points([points[k] for k in again], jit, STEP * 0.5**halvings)
         for k, root, verification in zip(again, redone, _verifications([points[k] for k in again], redone)):
             root.seconds += roots[k].seconds
-            roots[k], verifications[k] = root, verification
+            if root.status in _ANSWERS:  # a point whose status the finer step changes keeps its first answer, its error stated
+                roots[k], verifications[k] = root, verification
+            else:
+                roots[k].seconds = root.seconds
     return roots, verifications
 
 
@@ -374,8 +379,12 @@ def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None
     temperature = root.temperature
     if verification is None:
         verification = verify_launch(_released(point, temperature), flight.clearance, limit)
-    if verification.clears:
+    if verification.clears and (root.status != "root" or root.error <= TOLERANCE):
         status, message = OptimizationStatus.SUCCESS, f"{spec.words.of(spec.words.answer, temperature)}; {verification.message}"
+    elif verification.clears:  # verified, but not shown to be the least within TOLERANCE
+        accuracy = (f"its error from the {root.step:g}-s batch step is {root.error:.1e} K, above the {TOLERANCE:g} K asked"
+                    if math.isfinite(root.error) else "its error from the batch step is not measured (the clearance jumps there)")
+        status, message = OptimizationStatus.ACCEPTABLE, f"{spec.words.of(spec.words.answer, temperature)}; {accuracy}; {verification.message}"
     else:
         status = OptimizationStatus.VERIFICATION_FAILED
         message = f"the shooting converged to {spec.words.of(spec.words.value, temperature)} but the {verification.message}"

@@ -92,5 +92,7 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
 
 def _outcome(result: OptimizationResult) -> dict[str, Any]:
     """A task's result dict (:mod:`launchopt.studies.tasks`) of a shooting answer."""
-    summary = {**result.summary(), "solver": "shooting"}
+    # the answer's error from the batch step (the error check) and that step, for a script to read
+    summary = {**result.summary(), "solver": "shooting", "temperature_error_K": result.extras.get("temperature_error_K"),
+               "batch_step_s": result.extras.get("step_s")}
     return {"success": bool(result.success), "status": summary["status"], "message": summary["message"], "summary": summary}
