@@ -102,7 +102,7 @@ class Trajectory:
     """
 
     t: np.ndarray
-    states: np.ndarray
+    states: np.ndarray = _Derived(_readonly)  #: or a callable computing it on first reading (see state)
     controls: np.ndarray
     outputs: np.ndarray = _Derived(_readonly)  #: or a callable computing it on first reading (see _Derived)
     state_names: tuple[str, ...]
@@ -117,13 +117,21 @@ class Trajectory:
     closed_form: Mapping[str, Any] = _Derived(dict, empty=dict)  #: or a callable computing it on first reading
 
     def __post_init__(self):
-        for name in ("t", "states", "controls"):
+        for name in ("t", "controls"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
 
     # -- access by name -------------------------------------------------
     def state(self, name: str) -> np.ndarray:
-        """Samples of the state ``name``. [SI]"""
-        return self.states[:, self.state_names.index(name)]
+        """Samples of the state ``name``. [SI]
+
+        ``states`` given as a callable with a ``column(index)`` method and not read yet: that
+        column alone (the same numbers), the others still not computed.
+        """
+        index = self.state_names.index(name)
+        pending = self.__dict__["_states"]
+        if callable(pending) and hasattr(pending, "column"):
+            return pending.column(index)
+        return self.states[:, index]
 
     def output(self, name: str) -> np.ndarray:
         """Samples of the derived quantity ``name``. [SI]"""

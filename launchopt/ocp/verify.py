@@ -49,6 +49,7 @@ __all__ = [
     "ConstraintCheck",
     "Verification",
     "check_flight",
+    "check_columns",
     "verify_launch",
     "HEIGHT_TOLERANCE",
     "TEMPERATURE_TOLERANCE",
@@ -285,8 +286,35 @@ def check_flight(
     """
     names = tuple(state_names)
     x, z, tg, vz = (states[:, names.index(n)] for n in ("x", "z", "Tg", "vz"))
-    finite = bool(np.all(np.isfinite(states)))
+    return check_columns(t, x, z, tg, vz, bool(np.all(np.isfinite(states))), clearance, max_envelope_temperature,
+                         tolerance=tolerance, temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
+                         min_final_climb_rate=min_final_climb_rate, climb_rate_tolerance=climb_rate_tolerance,
+                         trajectory=trajectory, continued_from=continued_from)
 
+
+def check_columns(
+    t: np.ndarray,
+    x: np.ndarray,
+    z: np.ndarray,
+    tg: np.ndarray,
+    vz: np.ndarray,
+    finite: bool,
+    clearance: ClearanceRequirement,
+    max_envelope_temperature: float,
+    *,
+    tolerance: float = HEIGHT_TOLERANCE,
+    temperature_tolerance: float = TEMPERATURE_TOLERANCE,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
+    climb_rate_tolerance: float = CLIMB_RATE_TOLERANCE,
+    trajectory: Trajectory | None = None,
+    continued_from: float | None = None,
+) -> Verification:
+    """:func:`check_flight` on the four states it reads, ``finite`` telling whether every state is finite.
+
+    For a caller that has these columns without the whole state matrix (a stacked verification
+    resamples the other states only if they are read).
+    """
     def bounded_check(name, kind, required, achieved, where, allowed=tolerance):
         if not finite:
             return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)

@@ -34,13 +34,13 @@ import numpy as np
 from ..analysis import closed_forms
 from ..compiled import evaluate
 from ..errors import reraise_interrupt
-from ..integrate.stacked import stacked_flights
+from ..integrate.stacked import LaunchSamples, stacked_samples
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import AfterContact, Method, Scenario
 from ..simulate import completed_message, mapped_outputs
 from ..trajectory import SimulationStatus, Trajectory
-from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_flight, verify_launch
+from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_columns, verify_launch
 
 __all__ = ["verify_launches", "BATCH"]
 
@@ -59,9 +59,10 @@ def _burns(scenario: Scenario) -> bool:
     return any(b.burners for b in scenario.burners.schedule)
 
 
-def _outputs(options, states: np.ndarray, p: np.ndarray) -> np.ndarray:
+def _outputs(options, flight: LaunchSamples, p: np.ndarray) -> np.ndarray:
     """The model's outputs at every sample of one launch (zero control), samples x outputs."""
     model = build_model(options)
+    states = flight.states()
     controls = np.zeros((len(states), model.n_controls))
     return evaluate(mapped_outputs(options, len(states)), states.T, controls.T, p)[0].T
 
@@ -124,30 +125,33 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
     winds = model.release_wind_speeds(np.array([s.launch.height for s in scenarios]), p)
     x0 = np.array([model.initial_state(s.launch, w) for s, w in zip(scenarios, winds)])
     h = duration / n_steps
-    ix, iz = model.state_index("x"), model.state_index("z")
+    names = model.state_names
+    ix, iz, ivz, itg = (names.index(name) for name in ("x", "z", "vz", "Tg"))
     until = (np.array([s.end_distance for s in scenarios], dtype=float), tail) if auto else None
     try:
-        samples, passed = stacked_flights(options, x0, p, h, n_steps, rtol=rtol, atol=atol, until=until, ix=ix)
+        # the states the checks read resampled now; the others when a trajectory's states are read
+        samples, passed = stacked_samples(options, x0, p, h, n_steps, rtol=rtol, atol=atol, until=until, ix=ix,
+                                          columns=(ix, iz, ivz, itg))
     except RuntimeError as exc:
         reraise_interrupt(exc)
         return [None] * len(scenarios)  # each verified alone: its failure reported as verify_launch reports it
     verdicts: list[Verification | None] = []
     for j, scenario in enumerate(scenarios):
-        states = samples[j]
-        z = states[:, iz]
-        if not passed[j] or len(z) < 2 or not np.all(np.isfinite(states)) or not np.min(z[1:]) > 0.0:
+        flight = samples[j]
+        z = flight.column(iz)
+        if not passed[j] or len(z) < 2 or not np.min(z[1:]) > 0.0 or not flight.finite():
             verdicts.append(None)
             continue
-        t = h * np.arange(len(states))
+        t = h * np.arange(flight.count)
         t.setflags(write=False)
-        states.setflags(write=False)  # a view of this stack's samples, which nothing else holds: kept without a copy
         trajectory = Trajectory(
-            t=t, states=states, controls=np.broadcast_to(0.0, (len(t), model.n_controls)), outputs=partial(_outputs, options, states, p[j]),
-            state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
+            t=t, states=flight, controls=np.broadcast_to(0.0, (len(t), model.n_controls)),
+            outputs=partial(_outputs, options, flight, p[j]),
+            state_names=names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
             message=completed_message(scenario), closed_form=partial(_closed_forms, scenario, options, p[j]),
         )
-        verdict = check_flight(t, states, model.state_names, clearances[j], limits[j], tolerance=tolerance,
-                               temperature_tolerance=temperature_tolerance, trajectory=trajectory)
+        verdict = check_columns(t, flight.column(ix), z, flight.column(itg), flight.column(ivz), True, clearances[j], limits[j],
+                                tolerance=tolerance, temperature_tolerance=temperature_tolerance, trajectory=trajectory)
         verdicts.append(verdict if verdict.clears else None)
     return verdicts

@@ -318,14 +318,13 @@ def _verified_margins(points: list[_Point], verifications: list[Verification]) -
     for (step, _), members in groups.items():
         flights = [verifications[j].trajectory for j in members]
         stride = max(1, int(_CHECK_SPACING / step + 1e-9))
-        index = [flights[0].state_names.index(name) for name in ("x", "z", "vz")]
-        taken = [f.states[(f.t.size - 1) % stride :: stride] for f in flights]  # views
-        longest = max(len(t) for t in taken)
-        states = np.full((len(members), 3, longest), np.nan)
-        for row, samples in enumerate(taken):
-            for column, i in enumerate(index):
-                states[row, column, : len(samples)] = samples[:, i]
-        sampled = Flights(states, stride * step, np.array([len(t) - 1 for t in taken]), np.ones(len(members), bool))
+        firsts = [(f.t.size - 1) % stride for f in flights]
+        lengths = np.array([-(-(f.t.size - first) // stride) for f, first in zip(flights, firsts)])
+        states = np.full((len(members), 3, int(lengths.max())), np.nan)
+        for row, (flight, first, length) in enumerate(zip(flights, firsts, lengths)):
+            for column, name in enumerate(("x", "z", "vz")):  # by column: a stacked flight's other states stay unresampled
+                states[row, column, :length] = flight.state(name)[first::stride]
+        sampled = Flights(states, stride * step, lengths - 1, np.ones(len(members), bool))
         margins[members] = clearance_margins(sampled, 0, 1, 2, _profiles([points[j] for j in members]))
     return margins
 
