@@ -200,3 +200,61 @@ def test_verify_launches_agrees_with_verify_launch_on_random_flights(scenarios):
                 # errors over a minute reach ~3e-8 relative (2.1e-6 m at 65 m measured), hence rel 1e-7
                 assert b.achieved == pytest.approx(a.achieved, rel=1e-7, abs=HEIGHT_AGREEMENT)
         assert len(batch.t) == len(alone.t)
+
+
+@pytest.mark.parametrize("duration", ["auto", "30.03 s"])  # flights cut where they pass the line; a fixed horizon's last 3 steps
+def test_lazy_states_are_the_eager_ones_bit_for_bit(duration):
+    """States resampled when first read (stacked_samples with some columns) are those of resampling every
+    state at once, and the cubic of the launch's own reports (cubic_resample): the same numbers exactly."""
+    from launchopt.integrate.stacked import stacked_samples
+
+    scenarios = launches(7, seed=11, duration=duration)
+    options = model_options(scenarios[0])
+    model = build_model(options)
+    p = np.array([model.parameters(s) for s in scenarios])
+    x0 = np.array([model.scenario_initial_state(s) for s in scenarios])
+    settings = scenarios[0].simulation
+    n_steps = math.ceil(settings.duration / 0.01 - 1e-9)
+    until = (np.array([s.end_distance for s in scenarios]), settings.tail) if settings.auto else None
+    names = model.state_names
+    read = tuple(names.index(n) for n in ("x", "z", "vz", "Tg"))
+    common = dict(rtol=1e-10, atol=1e-10, until=until, ix=names.index("x"))
+    eager, passed = stacked_samples(options, x0, p, settings.duration / n_steps, n_steps, **common)
+    lazy, lazy_passed = stacked_samples(options, x0, p, settings.duration / n_steps, n_steps, columns=read, **common)
+    np.testing.assert_array_equal(passed, lazy_passed)
+    assert not lazy[0].stack.done.all()  # some states not resampled yet
+    fuel = names.index("fuel_mass")
+    for e, z in zip(eager, lazy):
+        assert z.count == e.count and z.finite() and e.finite()
+        np.testing.assert_array_equal(z.column(fuel), e.states()[:, fuel])  # one lazy state, read alone
+    for j, (e, z) in enumerate(zip(eager, lazy)):
+        states = z.states()
+        assert not states.flags.writeable
+        np.testing.assert_array_equal(states, e.states())
+        reports = e.stack.coarse[j]  # the launch's own reports, resampled whole
+        own = cubic_resample(reports, 5)[: min(z.count, e.stack.reported)]
+        np.testing.assert_array_equal(states[: len(own)], own)
+        np.testing.assert_array_equal(pickle.loads(pickle.dumps(z)), states)  # pickled as its samples alone
+
+
+def test_verify_launches_trajectory_states_read_lazily():
+    """A verdict's trajectory reads one state without resampling the others; its states are then the eager ones."""
+    from launchopt.integrate.stacked import stacked_flights as eager_flights
+
+    scenario = _answer_launches()[0]
+    batch = verify_launches([scenario], [scenario.clearance], [scenario.thermal.never_exceed_temperature])[0]
+    trajectory = batch.trajectory
+    pending = trajectory.__dict__["_states"]
+    assert callable(pending) and not pending.stack.done.all()
+    np.testing.assert_array_equal(trajectory.z, batch.z)
+    assert not pending.stack.done[trajectory.state_names.index("u")]  # reading z resampled nothing else
+    options = model_options(scenario)
+    model = build_model(options)
+    n_steps = math.ceil(scenario.simulation.duration / 0.01 - 1e-9)
+    samples, _ = eager_flights(options, model.scenario_initial_state(scenario)[None], model.parameters(scenario)[None],
+                               scenario.simulation.duration / n_steps, n_steps, rtol=1e-10, atol=1e-10,
+                               until=(np.array([scenario.end_distance]), scenario.simulation.tail), ix=model.state_index("x"))
+    np.testing.assert_array_equal(trajectory.states, samples[0])
+    copy = pickle.loads(pickle.dumps(trajectory))
+    np.testing.assert_array_equal(copy.states, trajectory.states)
+    np.testing.assert_array_equal(copy.outputs, trajectory.outputs)

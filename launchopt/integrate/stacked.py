@@ -221,6 +221,11 @@ class _Stack:
         return states
 
 
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
 def stride_width(reports: int, stride: int) -> int:
     """Fine samples of ``reports`` reports ``stride`` fine steps apart."""
     return stride * (reports - 1) + 1
@@ -253,6 +258,10 @@ class LaunchSamples:
         return self.stack.launch(self.row, self.count)
 
     __call__ = states  # a Trajectory's lazy ``states``
+
+    def __reduce__(self):
+        """Pickled as its samples (count x n_states), not as the whole stack they are a view of."""
+        return _frozen, (np.ascontiguousarray(self.states()),)
 
     def finite(self) -> bool:
         """Every kept sample of every state finite (:func:`_finite` judged it for the whole stack, or look now)."""

@@ -59,10 +59,13 @@ def _burns(scenario: Scenario) -> bool:
     return any(b.burners for b in scenario.burners.schedule)
 
 
-def _outputs(options, flight: LaunchSamples, p: np.ndarray) -> np.ndarray:
-    """The model's outputs at every sample of one launch (zero control), samples x outputs."""
+def _outputs(options, flight: LaunchSamples | np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The model's outputs at every sample of one launch (zero control), samples x outputs.
+
+    ``flight``: the launch's samples, or its states (a pickled LaunchSamples is its states).
+    """
     model = build_model(options)
-    states = flight.states()
+    states = flight.states() if isinstance(flight, LaunchSamples) else flight
     controls = np.zeros((len(states), model.n_controls))
     return evaluate(mapped_outputs(options, len(states)), states.T, controls.T, p)[0].T
 
