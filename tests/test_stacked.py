@@ -258,3 +258,24 @@ def test_verify_launches_trajectory_states_read_lazily():
     copy = pickle.loads(pickle.dumps(trajectory))
     np.testing.assert_array_equal(copy.states, trajectory.states)
     np.testing.assert_array_equal(copy.outputs, trajectory.outputs)
+
+
+def test_finiteness_judged_per_stack_is_that_of_the_samples():
+    """_finite judges the states not resampled by their reports; against the samples themselves, resampled."""
+    from launchopt.integrate.stacked import LaunchSamples, _finite, _Stack
+
+    rng = np.random.default_rng(4)
+    for case in range(40):
+        coarse = rng.normal(size=(3, 21, 3))  # 3 launches, 20 intervals of 5 samples, 3 states (only 0 resampled now)
+        j, i, k = rng.integers(3), rng.integers(3), rng.integers(21)
+        coarse[j, k, i] = [np.inf, np.nan, 1e308][case % 3]  # 1e308: its cubics may overflow
+        with np.errstate(all="ignore"):  # the samples of inf and nan reports
+            stack = _Stack(coarse, 5, 20, None, (0,))
+        reported = np.full(3, 101)
+        kept = rng.integers(2, 102, size=3)
+        judged = _finite(stack, kept, reported)
+        for row in range(3):
+            flight = LaunchSamples(stack, row, int(kept[row]), judged[row])
+            with np.errstate(all="ignore"):
+                truth = bool(np.all(np.isfinite(cubic_resample(coarse[row], 5)[: kept[row]])))
+                assert flight.finite() == truth, (case, row, judged[row])

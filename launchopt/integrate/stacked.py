@@ -374,17 +374,18 @@ def _finite(stack: _Stack, kept: np.ndarray, reported: np.ndarray) -> list[bool 
     eager = np.nonzero(stack.done)[0]
     lazy = np.nonzero(~stack.done)[0]
     width = int(np.max(kept))
-    bad = np.zeros((count, width), bool)  # launches x samples (the rest included)
-    for i in eager:
-        bad |= ~np.isfinite(stack.samples[:, i, :width])
-    first_bad = np.where(bad.any(axis=1), np.argmax(bad, axis=1), width)
+    # a finite sum has no inf or nan among its terms: each launch's eager samples summed (rest included);
+    # a launch whose sum is not finite (a term or an overflow) is looked at sample by sample
+    with np.errstate(over="ignore", invalid="ignore"):
+        sums = sum(np.sum(stack.samples[:, i, :width], axis=1) for i in eager)
+    unsure = ~np.isfinite(sums)
     if lazy.size:
         coarse = stack.coarse[:, :, lazy]
         wrong = ~np.all(np.isfinite(coarse) & (np.abs(coarse) < 1e300), axis=2)  # launches x reports
         first_wrong = np.where(wrong.any(axis=1), np.argmax(wrong, axis=1), reports)
     judged: list[bool | None] = []
     for j in range(count):
-        if first_bad[j] < kept[j]:
+        if unsure[j] and not np.all(np.isfinite(stack.samples[j, eager, : kept[j]])):
             judged.append(False)
         elif kept[j] > reported[j] and not np.all(np.isfinite(stack.rest[j, : kept[j] - reported[j]])):
             judged.append(False)

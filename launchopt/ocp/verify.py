@@ -244,7 +244,8 @@ def _ground_check(z: np.ndarray, vz: np.ndarray, tolerance: float, finite: bool)
     after = slice(1, None) if len(z) > 1 else slice(0, None)
     lowest = float(np.min(z[after]))
     descending = vz[after] < 0.0
-    achieved = lowest if lowest < 0.0 else (float(np.min(z[after][descending])) if np.any(descending) else None)
+    # the least height over the descending samples, without copying them out (the same minimum)
+    achieved = lowest if lowest < 0.0 else (float(np.min(z[after], where=descending, initial=np.inf)) if np.any(descending) else None)
     violation = max(0.0, -lowest) if finite else math.inf
     return ConstraintCheck("ground", CheckKind.GROUND, 0.0, achieved, violation, violation <= tolerance, "after release")
 

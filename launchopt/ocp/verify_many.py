@@ -48,11 +48,19 @@ __all__ = ["verify_launches", "BATCH"]
 BATCH = 256
 
 
-def _judged(scenario: Scenario, step: float, rtol: float, atol: float) -> Scenario:
-    """The scenario as verify_launch re-simulates it (output step, tolerances, stop at ground contact)."""
-    settings = scenario.simulation
-    return replace(scenario, simulation=replace(settings, step=min(step, settings.duration), rtol=rtol, atol=atol),
-                   ground=replace(scenario.ground, after_contact=AfterContact.STOP))
+def _judged(scenario: Scenario, step: float, rtol: float, atol: float, made: dict | None = None) -> Scenario:
+    """The scenario as verify_launch re-simulates it (output step, tolerances, stop at ground contact).
+
+    ``made`` keeps the judged settings and ground made so far by the sections they come from (equal
+    sections give equal judged ones; a batch's scenarios mostly have equal ones): each made once.
+    """
+    made = {} if made is None else made
+    settings, ground = scenario.simulation, scenario.ground
+    if settings not in made:
+        made[settings] = replace(settings, step=min(step, settings.duration), rtol=rtol, atol=atol)
+    if ground not in made:
+        made[ground] = replace(ground, after_contact=AfterContact.STOP)
+    return replace(scenario, simulation=made[settings], ground=made[ground])
 
 
 def _burns(scenario: Scenario) -> bool:
@@ -98,7 +106,8 @@ def verify_launches(
     common = dict(tolerance=tolerance, temperature_tolerance=temperature_tolerance, step=step, rtol=rtol, atol=atol)
     results: list[Verification | None] = [None] * count
     groups: dict[tuple, list[int]] = {}
-    judged = [_judged(s, step, rtol, atol) for s in scenarios]
+    made: dict = {}  # the sections as judged, by the sections they come from
+    judged = [_judged(s, step, rtol, atol, made) for s in scenarios]
     for k, scenario in enumerate(judged):
         if _burns(scenario):
             continue
@@ -139,16 +148,19 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
         reraise_interrupt(exc)
         return [None] * len(scenarios)  # each verified alone: its failure reported as verify_launch reports it
     verdicts: list[Verification | None] = []
+    longest = max(flight.count for flight in samples)
+    times = h * np.arange(longest)  # every launch's times are the first of these (read-only views)
+    times.setflags(write=False)
+    no_controls = np.broadcast_to(0.0, (longest, model.n_controls))
     for j, scenario in enumerate(scenarios):
         flight = samples[j]
         z = flight.column(iz)
         if not passed[j] or len(z) < 2 or not np.min(z[1:]) > 0.0 or not flight.finite():
             verdicts.append(None)
             continue
-        t = h * np.arange(flight.count)
-        t.setflags(write=False)
+        t = times[: flight.count]
         trajectory = Trajectory(
-            t=t, states=flight, controls=np.broadcast_to(0.0, (len(t), model.n_controls)),
+            t=t, states=flight, controls=no_controls[: len(t)],
             outputs=partial(_outputs, options, flight, p[j]),
             state_names=names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
