@@ -21,7 +21,8 @@ integrated alone. The step is the one the hardest launch needs.
 in between are the cubic through the four nearest reported samples (error
 h^4 |x''''| / 40 at most, h the reported spacing: ~1e-7 m of height for a
 0.05-s spacing; tests/test_stacked.py measures it against cvodes sampled at
-every step).
+every step). Only the states a caller reads are resampled at once
+(:func:`stacked_samples`); the others when first asked for, to the same numbers.
 
 Controls are zero (no burner); each launch's flight is the model's ODE as
 the optimisation sees it. cvodes runs its Adams method with functional

@@ -19,7 +19,10 @@ The verdicts are verify_launch's:
 - for the others the flight is the one verify_launch re-simulates (below the
   ground is never reached, so the ground model never acts: the NLP's ODE),
   and the trajectory in the verdict carries its derived outputs lazily
-  (computed when first read).
+  (computed when first read), and its states too: the checks read x, z, vz
+  and T_g, resampled at once for the stack; the other states are resampled
+  (for the whole stack, to the same numbers) when a trajectory's states are
+  first read (:class:`launchopt.integrate.stacked.LaunchSamples`).
 """
 
 from __future__ import annotations
