@@ -196,7 +196,7 @@ class _Stack:
         self.used = _cut(coarse, last) if stride > 1 and reports > 3 else coarse
         width = max(stride * (self.used.shape[1] - 1) + 1, self.reported + (0 if rest is None else rest.shape[1]))
         self.samples = np.empty((count, n_states, width))
-        if rest is not None:  # after every state's reported samples (a stack with rest is not cut: see _resample)
+        if rest is not None:  # after every state's reported samples (a stack with rest has a launch flown to its last report: not cut)
             self.samples[:, :, self.reported : self.reported + rest.shape[1]] = np.swapaxes(rest, -1, -2)
         self.done = np.zeros(n_states, bool)
         self.resample(eager)
@@ -206,7 +206,7 @@ class _Stack:
         for i in states:
             if self.done[i]:
                 continue
-            fine = self.samples[:, i, : stride_width(self.used.shape[1], self.stride)]
+            fine = self.samples[:, i, : _fine_width(self.used.shape[1], self.stride)]
             column = np.ascontiguousarray(self.used[:, :, i])  # launches x reports
             if self.stride > 1 and column.shape[1] > 3:
                 cubic_rows(column, self.stride, out=fine)
@@ -223,11 +223,12 @@ class _Stack:
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
+    """A pickled LaunchSamples unpickled: its states, read-only as they were."""
     array.setflags(write=False)
     return array
 
 
-def stride_width(reports: int, stride: int) -> int:
+def _fine_width(reports: int, stride: int) -> int:
     """Fine samples of ``reports`` reports ``stride`` fine steps apart."""
     return stride * (reports - 1) + 1
 
