@@ -49,6 +49,7 @@ __all__ = [
     "ConstraintCheck",
     "Verification",
     "check_flight",
+    "check_columns",
     "verify_launch",
     "HEIGHT_TOLERANCE",
     "TEMPERATURE_TOLERANCE",
@@ -243,7 +244,8 @@ def _ground_check(z: np.ndarray, vz: np.ndarray, tolerance: float, finite: bool)
     after = slice(1, None) if len(z) > 1 else slice(0, None)
     lowest = float(np.min(z[after]))
     descending = vz[after] < 0.0
-    achieved = lowest if lowest < 0.0 else (float(np.min(z[after][descending])) if np.any(descending) else None)
+    # the least height over the descending samples, without copying them out (the same minimum)
+    achieved = lowest if lowest < 0.0 else (float(np.min(z[after], where=descending, initial=np.inf)) if np.any(descending) else None)
     violation = max(0.0, -lowest) if finite else math.inf
     return ConstraintCheck("ground", CheckKind.GROUND, 0.0, achieved, violation, violation <= tolerance, "after release")
 
@@ -285,8 +287,35 @@ def check_flight(
     """
     names = tuple(state_names)
     x, z, tg, vz = (states[:, names.index(n)] for n in ("x", "z", "Tg", "vz"))
-    finite = bool(np.all(np.isfinite(states)))
+    return check_columns(t, x, z, tg, vz, bool(np.all(np.isfinite(states))), clearance, max_envelope_temperature,
+                         tolerance=tolerance, temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
+                         min_final_climb_rate=min_final_climb_rate, climb_rate_tolerance=climb_rate_tolerance,
+                         trajectory=trajectory, continued_from=continued_from)
 
+
+def check_columns(
+    t: np.ndarray,
+    x: np.ndarray,
+    z: np.ndarray,
+    tg: np.ndarray,
+    vz: np.ndarray,
+    finite: bool,
+    clearance: ClearanceRequirement,
+    max_envelope_temperature: float,
+    *,
+    tolerance: float = HEIGHT_TOLERANCE,
+    temperature_tolerance: float = TEMPERATURE_TOLERANCE,
+    min_final_height: float | None = None,
+    min_final_climb_rate: float | None = None,
+    climb_rate_tolerance: float = CLIMB_RATE_TOLERANCE,
+    trajectory: Trajectory | None = None,
+    continued_from: float | None = None,
+) -> Verification:
+    """:func:`check_flight` on the four states it reads, ``finite`` telling whether every state is finite.
+
+    For a caller that has these columns without the whole state matrix (a stacked verification
+    resamples the other states only if they are read).
+    """
     def bounded_check(name, kind, required, achieved, where, allowed=tolerance):
         if not finite:
             return ConstraintCheck(name, kind, required, achieved, math.inf, False, where)

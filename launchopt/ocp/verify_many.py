@@ -19,7 +19,10 @@ The verdicts are verify_launch's:
 - for the others the flight is the one verify_launch re-simulates (below the
   ground is never reached, so the ground model never acts: the NLP's ODE),
   and the trajectory in the verdict carries its derived outputs lazily
-  (computed when first read).
+  (computed when first read), and its states too: the checks read x, z, vz
+  and T_g, resampled at once for the stack; the other states are resampled
+  (for the whole stack, to the same numbers) when a trajectory's states are
+  first read (:class:`launchopt.integrate.stacked.LaunchSamples`).
 """
 
 from __future__ import annotations
@@ -34,13 +37,13 @@ import numpy as np
 from ..analysis import closed_forms
 from ..compiled import evaluate
 from ..errors import reraise_interrupt
-from ..integrate.stacked import stacked_flights
+from ..integrate.stacked import LaunchSamples, stacked_samples
 from ..model import build_model, model_options
 from ..obstacles import ClearanceRequirement
 from ..params import AfterContact, Method, Scenario
 from ..simulate import completed_message, mapped_outputs
 from ..trajectory import SimulationStatus, Trajectory
-from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_flight, verify_launch
+from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_columns, verify_launch
 
 __all__ = ["verify_launches", "BATCH"]
 
@@ -48,20 +51,32 @@ __all__ = ["verify_launches", "BATCH"]
 BATCH = 256
 
 
-def _judged(scenario: Scenario, step: float, rtol: float, atol: float) -> Scenario:
-    """The scenario as verify_launch re-simulates it (output step, tolerances, stop at ground contact)."""
-    settings = scenario.simulation
-    return replace(scenario, simulation=replace(settings, step=min(step, settings.duration), rtol=rtol, atol=atol),
-                   ground=replace(scenario.ground, after_contact=AfterContact.STOP))
+def _judged(scenario: Scenario, step: float, rtol: float, atol: float, made: dict | None = None) -> Scenario:
+    """The scenario as verify_launch re-simulates it (output step, tolerances, stop at ground contact).
+
+    ``made`` keeps the judged settings and ground made so far by the sections they come from (equal
+    sections give equal judged ones; a batch's scenarios mostly have equal ones): each made once.
+    """
+    made = {} if made is None else made
+    settings, ground = scenario.simulation, scenario.ground
+    if settings not in made:
+        made[settings] = replace(settings, step=min(step, settings.duration), rtol=rtol, atol=atol)
+    if ground not in made:
+        made[ground] = replace(ground, after_contact=AfterContact.STOP)
+    return replace(scenario, simulation=made[settings], ground=made[ground])
 
 
 def _burns(scenario: Scenario) -> bool:
     return any(b.burners for b in scenario.burners.schedule)
 
 
-def _outputs(options, states: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """The model's outputs at every sample of one launch (zero control), samples x outputs."""
+def _outputs(options, flight: LaunchSamples | np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The model's outputs at every sample of one launch (zero control), samples x outputs.
+
+    ``flight``: the launch's samples, or its states (a pickled LaunchSamples is its states).
+    """
     model = build_model(options)
+    states = flight.states() if isinstance(flight, LaunchSamples) else flight
     controls = np.zeros((len(states), model.n_controls))
     return evaluate(mapped_outputs(options, len(states)), states.T, controls.T, p)[0].T
 
@@ -94,7 +109,8 @@ def verify_launches(
     common = dict(tolerance=tolerance, temperature_tolerance=temperature_tolerance, step=step, rtol=rtol, atol=atol)
     results: list[Verification | None] = [None] * count
     groups: dict[tuple, list[int]] = {}
-    judged = [_judged(s, step, rtol, atol) for s in scenarios]
+    made: dict = {}  # the sections as judged, by the sections they come from
+    judged = [_judged(s, step, rtol, atol, made) for s in scenarios]
     for k, scenario in enumerate(judged):
         if _burns(scenario):
             continue
@@ -124,30 +140,36 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
     winds = model.release_wind_speeds(np.array([s.launch.height for s in scenarios]), p)
     x0 = np.array([model.initial_state(s.launch, w) for s, w in zip(scenarios, winds)])
     h = duration / n_steps
-    ix, iz = model.state_index("x"), model.state_index("z")
+    names = model.state_names
+    ix, iz, ivz, itg = (names.index(name) for name in ("x", "z", "vz", "Tg"))
     until = (np.array([s.end_distance for s in scenarios], dtype=float), tail) if auto else None
     try:
-        samples, passed = stacked_flights(options, x0, p, h, n_steps, rtol=rtol, atol=atol, until=until, ix=ix)
+        # the states the checks read resampled now; the others when a trajectory's states are read
+        samples, passed = stacked_samples(options, x0, p, h, n_steps, rtol=rtol, atol=atol, until=until, ix=ix,
+                                          columns=(ix, iz, ivz, itg))
     except RuntimeError as exc:
         reraise_interrupt(exc)
         return [None] * len(scenarios)  # each verified alone: its failure reported as verify_launch reports it
     verdicts: list[Verification | None] = []
+    longest = max(flight.count for flight in samples)
+    times = h * np.arange(longest)  # every launch's times are the first of these (read-only views)
+    times.setflags(write=False)
+    no_controls = np.broadcast_to(0.0, (longest, model.n_controls))
     for j, scenario in enumerate(scenarios):
-        states = samples[j]
-        z = states[:, iz]
-        if not passed[j] or len(z) < 2 or not np.all(np.isfinite(states)) or not np.min(z[1:]) > 0.0:
+        flight = samples[j]
+        z = flight.column(iz)
+        if not passed[j] or len(z) < 2 or not np.min(z[1:]) > 0.0 or not flight.finite():
             verdicts.append(None)
             continue
-        t = h * np.arange(len(states))
-        t.setflags(write=False)
-        states.setflags(write=False)  # a view of this stack's samples, which nothing else holds: kept without a copy
+        t = times[: flight.count]
         trajectory = Trajectory(
-            t=t, states=states, controls=np.broadcast_to(0.0, (len(t), model.n_controls)), outputs=partial(_outputs, options, states, p[j]),
-            state_names=model.state_names, control_names=model.control_names, output_names=model.output_names,
+            t=t, states=flight, controls=no_controls[: len(t)],
+            outputs=partial(_outputs, options, flight, p[j]),
+            state_names=names, control_names=model.control_names, output_names=model.output_names,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
             message=completed_message(scenario), closed_form=partial(_closed_forms, scenario, options, p[j]),
         )
-        verdict = check_flight(t, states, model.state_names, clearances[j], limits[j], tolerance=tolerance,
-                               temperature_tolerance=temperature_tolerance, trajectory=trajectory)
+        verdict = check_columns(t, flight.column(ix), z, flight.column(itg), flight.column(ivz), True, clearances[j], limits[j],
+                                tolerance=tolerance, temperature_tolerance=temperature_tolerance, trajectory=trajectory)
         verdicts.append(verdict if verdict.clears else None)
     return verdicts
