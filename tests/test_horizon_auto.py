@@ -135,3 +135,43 @@ def test_simulate_auto_duration_ends_past_the_last_obstacle_or_is_not_reached():
                                launch=dataclasses.replace(auto.launch, envelope_temperature=_eq11(auto) + 2.0))
     run = launchopt.simulate(calm)
     assert run.status.value == "not_reached" and run.t[-1] == pytest.approx(600.0)
+
+
+def test_the_ground_is_judged_up_to_the_flights_end_not_the_sample_after():
+    # A flight coming down through its end (auto horizon): z = 1 - 2 t (m), sampled every 0.01 s past an end at
+    # t = 0.4975 s, where it is 0.005 m up; the sample after (0.50 s) is at 0.0 m, the one beyond at -0.02 m.
+    # Judged up to the end (its state there interpolated, linear here exactly), the lowest height while coming down
+    # is z(0.4975) = 0.005 m; judged on every sample, -0.02 m, a violation beyond the 1-cm tolerance.
+    from launchopt.obstacles import ClearanceRequirement
+    from launchopt.ocp.verify import check_flight
+
+    t = 0.01 * np.arange(52)
+    z, vz = 1.0 - 2.0 * t, np.full(t.size, -2.0)
+    states = np.column_stack([10.0 * t, np.zeros_like(t), z, vz, np.full_like(t, 370.0)])
+    names = ("x", "u", "z", "vz", "Tg")
+    judged = check_flight(t, states, names, ClearanceRequirement(), 393.15, end_time=0.4975)
+    assert judged.clears and judged.checks[0].achieved == pytest.approx(0.005, abs=1e-12)
+    assert not check_flight(t, states, names, ClearanceRequirement(), 393.15).clears
+
+
+def test_a_flight_coming_down_at_its_end_has_an_answer_that_does_not_move_with_the_step():
+    # The powerline launch with a cooling envelope and a 24.9-s tail comes down onto the ground at its very end:
+    # the ground margin is the height at the end. Each flight ends exactly at the crossing plus the tail (not at
+    # the sample after it, which made the answer depend on the step by 2e-3 to 1e-2 K at 0.2 s). References: the
+    # shooting at a 16-times finer step (RK4: its error 65536 times smaller), and the NLP path (collocation,
+    # its own horizon), within 1e-3 K; the reported error is the distance to the fine answer within the brackets.
+    from launchopt import optimize
+    from launchopt.scenario import read_yaml, scenario_from_dict
+    from launchopt.studies import shooting
+
+    data = read_yaml(ROOT / "problems" / "powerline_min_temperature.yaml")
+    data["thermal"] = {"model": "open_envelope", "heat_loss_coefficient": "9 W/(m^2*K)"}
+    data["optimize"]["tail"] = "24.9 s"
+    scenario = scenario_from_dict(data)
+    (shot,) = shooting.solve([scenario])
+    assert shot.status.value == "success" and shot.extras["step_s"] == shooting.STEP
+    assert shot.verification.tightest.name == "ground"
+    fine = shooting._solve_points([shooting._prepare(scenario)], False, shooting.STEP / 16)[0]
+    assert shot.launch_temperature == pytest.approx(fine.temperature, abs=2 * shooting.TOLERANCE)
+    assert shot.extras["temperature_error_K"] <= shooting.TOLERANCE
+    assert shot.launch_temperature == pytest.approx(optimize(scenario).launch_temperature, abs=1e-3)

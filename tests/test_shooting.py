@@ -237,6 +237,31 @@ def test_an_answer_whose_error_is_too_large_is_solved_again_at_half_the_step(mon
         assert c.launch_temperature == pytest.approx(d.launch_temperature, abs=3 * shooting.TOLERANCE)
 
 
+def test_an_answer_not_shown_within_the_tolerance_is_acceptable_with_its_error_stated(monkeypatch):
+    # At a 3-s batch step with no halving the answers err by 1.5e-4 to 4.5e-3 K (above): verified, they are
+    # plans that clear, but not the least temperature within TOLERANCE: "acceptable", the error in the message.
+    scenarios = _envelope_points(3)
+    monkeypatch.setattr(shooting, "_HALVINGS", 0)
+    monkeypatch.setattr(shooting, "STEP", 3.0)
+    for shot in shooting.solve(scenarios):
+        assert shot.extras["temperature_error_K"] > shooting.TOLERANCE
+        assert shot.status.value == "acceptable" and shot.success and shot.verification.clears
+        assert f"{shot.extras['temperature_error_K']:.1e} K, above the 0.0001 K asked" in shot.message
+
+
+def test_a_point_whose_status_changes_when_solved_again_keeps_its_first_answer(monkeypatch):
+    # A fixed horizon that the hot flight's 150 m crossing just reaches at the 0.2-s step (38.1976 s, found by
+    # a review): at half the step it is not reached. The re-solve, asked for by a too-large error, must not
+    # lose the point (it has no ground-only answer to give): the first answer stays and its verification says
+    # what cvodes sees (the NLP path: not reached).
+    data = read_yaml(PROBLEMS / "powerline_min_temperature.yaml")
+    data["wind"].update({"profile": "power_law", "reference_height": "10 m", "exponent": 0.143, "min_height": "1 m"})
+    data["optimize"]["horizon"] = "38.19757665079081 s"
+    (shot,) = shooting.solve([scenario_from_dict(data)])
+    assert shot.status.value == "verification_failed" and not shot.success
+    assert "powerline at 150 m: not reached within the horizon" in shot.message
+
+
 def test_a_fixed_horizon_and_an_open_envelope_agree(case_u):
     data = read_yaml(PROBLEMS / "powerline_min_temperature.yaml")
     fixed = copy.deepcopy(data)

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..errors import SolverError
 from ..integrate import passing_end, step_controls
+from ..integrate.span import crossing_time
 from ..model import model_options, build_model
 from ..obstacles import ClearanceRequirement
 from ..params import AfterContact, Scenario
@@ -237,6 +238,25 @@ def _judge_flight(scenario: Scenario, step: float, rtol: float, atol: float):
     return trajectory, t, states, continued_from
 
 
+def _until(t: np.ndarray, z: np.ndarray, vz: np.ndarray, end_time: float | None) -> tuple[np.ndarray, np.ndarray, float]:
+    """z and vz of the samples up to ``end_time``, and at it (linear between the samples around: ~1e-5 m at
+    0.01 s), and the time of the last; the samples as they are without an end time inside them."""
+    if end_time is None or not t[0] < end_time < t[-1]:
+        return z, vz, float(t[-1])
+    keep = int(np.searchsorted(t, end_time, side="right"))
+    return (np.append(z[:keep], np.interp(end_time, t, z)), np.append(vz[:keep], np.interp(end_time, t, vz)), float(end_time))
+
+
+def flight_end_time(t: np.ndarray, x: np.ndarray, scenario: Scenario) -> float | None:
+    """The end of a flight of ``simulation.duration: auto`` between its samples (the crossing of the last obstacle's
+    far edge plus the tail); None for a fixed horizon, or a flight that has not passed it."""
+    settings = scenario.simulation
+    if not settings.auto or scenario.end_distance is None:
+        return None
+    crossed = crossing_time(t, x, scenario.end_distance)
+    return None if crossed is None else crossed + settings.tail
+
+
 def _ground_check(z: np.ndarray, vz: np.ndarray, tolerance: float, finite: bool) -> ConstraintCheck:
     """z >= 0 after release. The violation counts every sample after release; the reported
     height (the constraint's slack) is the lowest point while descending, because right after a
@@ -264,6 +284,7 @@ def check_flight(
     climb_rate_tolerance: float = CLIMB_RATE_TOLERANCE,
     trajectory: Trajectory | None = None,
     continued_from: float | None = None,
+    end_time: float | None = None,
 ) -> Verification:
     """Check a sampled flight (release to horizon) against every constraint.
 
@@ -284,13 +305,19 @@ def check_flight(
         Terminal requirements, checked on the last sample. [m], [m/s]
     trajectory, continued_from
         Stored in the result as they are (see :class:`Verification`).
+    end_time : float, optional
+        The flight's end between samples (``horizon: auto``: the crossing of the last obstacle's far
+        edge plus the tail; the samples run to the first one at or after it). The ground and the
+        terminal requirements are judged up to it, at its interpolated state, not at the sample
+        after it: a flight coming down there would otherwise be judged up to 0.01 s lower than
+        the flight planned (a few centimetres at a few metres a second). [s]
     """
     names = tuple(state_names)
     x, z, tg, vz = (states[:, names.index(n)] for n in ("x", "z", "Tg", "vz"))
     return check_columns(t, x, z, tg, vz, bool(np.all(np.isfinite(states))), clearance, max_envelope_temperature,
                          tolerance=tolerance, temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
                          min_final_climb_rate=min_final_climb_rate, climb_rate_tolerance=climb_rate_tolerance,
-                         trajectory=trajectory, continued_from=continued_from)
+                         trajectory=trajectory, continued_from=continued_from, end_time=end_time)
 
 
 def check_columns(
@@ -310,6 +337,7 @@ def check_columns(
     climb_rate_tolerance: float = CLIMB_RATE_TOLERANCE,
     trajectory: Trajectory | None = None,
     continued_from: float | None = None,
+    end_time: float | None = None,
 ) -> Verification:
     """:func:`check_flight` on the four states it reads, ``finite`` telling whether every state is finite.
 
@@ -324,18 +352,20 @@ def check_columns(
         violation = max(0.0, required - achieved)
         return ConstraintCheck(name, kind, required, achieved, violation, violation <= allowed, where)
 
-    checks = [_ground_check(z, vz, tolerance, finite)]
-    for obstacle in clearance.obstacles:
+    z_judged, vz_judged, t_end = _until(t, z, vz, end_time)
+    checks = [_ground_check(z_judged, vz_judged, tolerance, finite)]
+    for obstacle in clearance.obstacles:  # every sample: the far edge's crossing stays bracketed
         tightest = obstacle.clearance(x, z, clearance.margin)
         required = obstacle.required_height(clearance.margin) if tightest is None else tightest.required
         achieved = None if tightest is None else tightest.achieved
         checks.append(bounded_check(obstacle.name, CheckKind.OBSTACLE, required, achieved, obstacle.where(tightest)))
     if min_final_height is not None:
-        checks.append(bounded_check("final height", CheckKind.FINAL_HEIGHT, float(min_final_height), float(z[-1]), f"at {t[-1]:g} s"))
+        checks.append(bounded_check("final height", CheckKind.FINAL_HEIGHT, float(min_final_height), float(z_judged[-1]),
+                                    f"at {t_end:g} s"))
     climb_rate_violation = 0.0
     if min_final_climb_rate is not None:
-        check = bounded_check("final climb rate", CheckKind.FINAL_CLIMB_RATE, float(min_final_climb_rate), float(vz[-1]),
-                              f"at {t[-1]:g} s", climb_rate_tolerance)
+        check = bounded_check("final climb rate", CheckKind.FINAL_CLIMB_RATE, float(min_final_climb_rate), float(vz_judged[-1]),
+                              f"at {t_end:g} s", climb_rate_tolerance)
         climb_rate_violation = check.violation
         checks.append(check)
     hottest = float(np.max(tg))
@@ -413,4 +443,5 @@ def verify_launch(
         t, states, trajectory.state_names, clearance, max_envelope_temperature, tolerance=tolerance,
         temperature_tolerance=temperature_tolerance, min_final_height=min_final_height,
         min_final_climb_rate=min_final_climb_rate, trajectory=trajectory, continued_from=continued_from,
+        end_time=flight_end_time(t, states[:, trajectory.state_names.index("x")], scenario),
     )

@@ -43,7 +43,7 @@ from ..obstacles import ClearanceRequirement
 from ..params import AfterContact, Method, Scenario
 from ..simulate import completed_message, mapped_outputs
 from ..trajectory import SimulationStatus, Trajectory
-from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_columns, verify_launch
+from .verify import HEIGHT_TOLERANCE, TEMPERATURE_TOLERANCE, Verification, check_columns, flight_end_time, verify_launch
 
 __all__ = ["verify_launches", "BATCH"]
 
@@ -169,7 +169,9 @@ def _verify_group(scenarios, options, auto, duration, tail, n_steps, clearances,
             scenario=scenario, method=Method.CVODES, step=h, status=SimulationStatus.COMPLETED,
             message=completed_message(scenario), closed_form=partial(_closed_forms, scenario, options, p[j]),
         )
-        verdict = check_columns(t, flight.column(ix), z, flight.column(itg), flight.column(ivz), True, clearances[j], limits[j],
-                                tolerance=tolerance, temperature_tolerance=temperature_tolerance, trajectory=trajectory)
+        x = flight.column(ix)
+        verdict = check_columns(t, x, z, flight.column(itg), flight.column(ivz), True, clearances[j], limits[j],
+                                tolerance=tolerance, temperature_tolerance=temperature_tolerance, trajectory=trajectory,
+                                end_time=flight_end_time(t, x, scenario))
         verdicts.append(verdict if verdict.clears else None)
     return verdicts

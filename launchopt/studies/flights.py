@@ -146,14 +146,15 @@ def end_times(x: np.ndarray, step: float, distance, tail) -> np.ndarray:
     """Each flight's end with ``horizon: auto``: when ``x`` (flights x samples, every ``step``) first crosses ``distance``
     (the cubic through the four samples around the crossing, as an obstacle's edge), plus ``tail``. [s]
 
-    ``distance`` and ``tail``: one for all flights, or one each. Every flight must cross it.
+    ``distance`` and ``tail``: one for all flights, or one each. A flight that never reaches it: inf.
     """
     count = x.shape[0]
     distance = np.broadcast_to(np.asarray(distance, dtype=float), (count,))
-    k = np.argmax(x >= distance[:, None], axis=1)  # the first sample at or beyond: the crossing is before it
+    beyond = x >= distance[:, None]
+    k = np.argmax(beyond, axis=1)  # the first sample at or beyond: the crossing is before it
     rows = np.arange(count)
-    crossed = np.zeros(count)
-    moving = k > 0  # k == 0: released at or beyond it
+    crossed = np.where(beyond.any(axis=1), 0.0, math.inf)
+    moving = k > 0  # k == 0: released at or beyond it (or never there)
     if moving.any():
         crossed[moving] = _crossing(x, rows[moving], k[moving] - 1, distance)
     return step * crossed + np.broadcast_to(np.asarray(tail, dtype=float), (count,))

@@ -60,7 +60,7 @@ from ..settings import OptimizeSettings
 from .bracket import Brackets
 from .execute import available_cpus
 from ..integrate import PACK
-from .flights import Flights, Grid, clearance_margins, fly
+from .flights import Flights, Grid, clearance_margins, end_times, fly
 
 __all__ = ["TOLERANCE", "STEP", "solve"]
 
@@ -117,6 +117,7 @@ class _Root:
     step: float = STEP
     margin: float = math.nan  #: g of the batch flight at the answer [m]
     slope: float = math.nan  #: g's slope over the last bracket [m/K]
+    fails: float = math.nan  #: the bracket's failing end [K]
     end: tuple[float, float] = (math.nan, math.nan)  #: the hot flight's last distance and height [m]
     seconds: float = 0.0
 
@@ -240,7 +241,7 @@ def _bracket(batch: _Batch, rows, low, high, g_low, g_high, roots: list[_Root]) 
     for k, i in enumerate(rows):
         status = "iteration_limit" if brackets.open[k] else "root"
         roots[i] = _Root(status, float(brackets.holds[k]), int(brackets.iterations[k]), step=batch.grid.step,
-                         margin=float(brackets.f_holds[k]), slope=float(slope[k]))
+                         margin=float(brackets.f_holds[k]), slope=float(slope[k]), fails=float(brackets.fails[k]))
 
 
 def _use_jit(points: int) -> bool:
@@ -300,31 +301,55 @@ def _verifications(points: list[_Point], roots: list[_Root]) -> list[Verificatio
     for k, margin in zip(checked, _verified_margins([points[k] for k in checked], [verifications[k] for k in checked])):
         with np.errstate(invalid="ignore", divide="ignore"):
             roots[k].error = float(abs(margin - roots[k].margin) / roots[k].slope)
+    # Where g jumps at the answer (its slope not finite: a flight that never comes down, or one short of an obstacle,
+    # on one side) no slope measures the step's error; the failing end re-simulated too does: failing there as
+    # well, the re-simulation's own answer lies within the bracket, its width the error.
+    jumps = [k for k in checked if not math.isfinite(roots[k].slope) and verifications[k].clears]
+    if jumps:
+        failing = verify_launches([_released(points[k], roots[k].fails) for k in jumps],
+                                  [points[k].flight.clearance for k in jumps], [points[k].limit for k in jumps])
+        for k, verdict in zip(jumps, failing):
+            roots[k].error = abs(roots[k].temperature - roots[k].fails) if not verdict.clears else math.nan
     return verifications
 
 
 def _verified_margins(points: list[_Point], verifications: list[Verification]) -> np.ndarray:
     """g of each verification's re-simulated flight (NaN where it has none to measure), as the batch flights' g.
 
-    On its samples every :data:`_CHECK_SPACING` counted back from its last (the flight's end is kept: a
-    flight of ``horizon: auto`` ends just past its last edge).
+    On its samples every :data:`_CHECK_SPACING` counted back from its last, its end exactly (as the batch
+    flights'). A flight cut at a ground contact is measured on the verification's judged samples, continued
+    past the ground: on its output step, their heights and distances interpolated linearly (~1e-5 m at
+    0.01 s), the climb rate their slope.
     """
     margins = np.full(len(points), np.nan)
+    columns: dict[int, tuple] = {}
     groups: dict[tuple, list[int]] = {}
     for j, (point, verification) in enumerate(zip(points, verifications)):
         flight = verification.trajectory
-        if flight is not None and flight.t.size >= 2 and flight.t.size == verification.t.size:  # not cut at a contact
-            groups.setdefault((flight.step, point.key()[-1]), []).append(j)  # the same sampling, the same edges
-    for (step, _), members in groups.items():
-        flights = [verifications[j].trajectory for j in members]
+        if flight is None or flight.t.size < 2:
+            continue
+        if verification.continued_from is None:
+            columns[j] = (flight.state("x"), flight.state("z"), flight.state("vz"))  # by column: the others stay unresampled
+        else:
+            t = flight.step * np.arange(int(verification.t[-1] / flight.step + 1e-9) + 1)
+            z = np.interp(t, verification.t, verification.z)
+            columns[j] = (np.interp(t, verification.t, verification.x), z, np.gradient(z, flight.step))
+        groups.setdefault((flight.step, point.span.auto, point.key()[-1]), []).append(j)  # the same sampling, end and edges
+    for (step, auto, _), members in groups.items():
         stride = max(1, int(_CHECK_SPACING / step + 1e-9))
-        firsts = [(f.t.size - 1) % stride for f in flights]
-        lengths = np.array([-(-(f.t.size - first) // stride) for f, first in zip(flights, firsts)])
+        sizes = [columns[j][0].size for j in members]
+        firsts = [(size - 1) % stride for size in sizes]
+        lengths = np.array([-(-(size - first) // stride) for size, first in zip(sizes, firsts)])
         states = np.full((len(members), 3, int(lengths.max())), np.nan)
-        for row, (flight, first, length) in enumerate(zip(flights, firsts, lengths)):
-            for column, name in enumerate(("x", "z", "vz")):  # by column: a stacked flight's other states stay unresampled
-                states[row, column, :length] = flight.state(name)[first::stride]
-        sampled = Flights(states, stride * step, lengths - 1, np.ones(len(members), bool))
+        for row, (j, first, length) in enumerate(zip(members, firsts, lengths)):
+            for column, values in enumerate(columns[j]):
+                states[row, column, :length] = values[first::stride]
+        end_time = None
+        if auto:  # its end exactly, as the batch flights' (times from its first sample taken)
+            spans = [points[j].span for j in members]
+            end_time = end_times(states[:, 0, :], stride * step, [sp.end_distance for sp in spans], [sp.tail for sp in spans])
+            end_time = np.minimum(end_time, stride * step * (lengths - 1))
+        sampled = Flights(states, stride * step, lengths - 1, np.ones(len(members), bool), end_time)
         margins[members] = clearance_margins(sampled, 0, 1, 2, _profiles([points[j] for j in members]))
     return margins
 
