@@ -17,7 +17,7 @@ import numpy as np
 
 from ..obstacles import ClearanceRequirement
 from ..settings import Task
-from ..trajectory import Trajectory
+from ..trajectory import Trajectory, _Derived
 from .plan import PilotPlan
 from .schedule import BurnerSchedule
 from .verify import Verification
@@ -75,7 +75,7 @@ class CollocationTrajectory:
     """
 
     t: np.ndarray
-    states: np.ndarray
+    states: np.ndarray = _Derived(_readonly)  #: or a callable computing it on first reading (a shooting answer's flight)
     controls: np.ndarray
     is_node: np.ndarray
     state_names: tuple[str, ...]
@@ -83,7 +83,7 @@ class CollocationTrajectory:
     phase_boundaries: tuple[float, ...] = ()  #: times of the phase boundaries (obstacle edges crossed) [s]
 
     def __post_init__(self):
-        for name in ("t", "states", "controls", "is_node"):
+        for name in ("t", "controls", "is_node"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
 
     def state(self, name: str) -> np.ndarray:

@@ -138,7 +138,7 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
         passed = ~np.isfinite(grid.end_distance) | (np.nanmax(states[:, ix, :], axis=1) > grid.end_distance)
         return Flights(states, grid.step, end, passed)
     end_time = grid.step * end.astype(float)
-    end_time[passed] = end_times(states[passed][:, ix, :], grid.step, grid.end_distance, grid.tail)
+    end_time[passed] = end_times(states[:, ix, :][passed], grid.step, grid.end_distance, grid.tail)  # x alone
     return Flights(states, grid.step, end, passed, np.minimum(end_time, grid.step * end))
 
 
@@ -156,7 +156,7 @@ def end_times(x: np.ndarray, step: float, distance, tail) -> np.ndarray:
     crossed = np.where(beyond.any(axis=1), 0.0, math.inf)
     moving = k > 0  # k == 0: released at or beyond it (or never there)
     if moving.any():
-        crossed[moving] = _crossing(x, rows[moving], k[moving] - 1, distance)
+        crossed[moving] = _crossing(x, rows[moving], k[moving] - 1, distance, _last_samples(x))
     return step * crossed + np.broadcast_to(np.asarray(tail, dtype=float), (count,))
 
 
@@ -220,11 +220,11 @@ def clearance_margins(flights: Flights, ix: int, iz: int, ivz: int, profiles: li
     # not at the sample after it (whose height, with the step, would move the answer by the step).
     coming_down = after_release & ((vz < 0.0) | (z < 0.0))
     margin = _least(z, coming_down, after_release)
-    rows = np.arange(x.shape[0])
-    z_end, vz_end = _at(z, rows, ends), _at(vz, rows, ends)
+    rows, last = np.arange(x.shape[0]), _last_samples(x)
+    z_end, vz_end = _at(z, rows, ends, last), _at(vz, rows, ends, last)
     margin = np.where((ends > 0.0) & ((vz_end < 0.0) | (z_end < 0.0)), np.minimum(margin, z_end), margin)
     for distances, heights in profiles:
-        margin = np.minimum(margin, _obstacle_margin(x, z, valid, distances, heights))
+        margin = np.minimum(margin, _obstacle_margin(x, z, valid, distances, heights, last))
     return margin
 
 
@@ -242,51 +242,58 @@ def _least(y: np.ndarray, among: np.ndarray, around: np.ndarray) -> np.ndarray:
     return np.where(interior & (curvature > 0.0) & np.isfinite(refined), refined, least)
 
 
-def _obstacle_margin(x, z, valid, distances: np.ndarray, heights: np.ndarray) -> np.ndarray:
+def _obstacle_margin(x, z, valid, distances: np.ndarray, heights: np.ndarray, last: np.ndarray) -> np.ndarray:
     """Least z - requirement over one obstacle of each flight; -inf where never reached."""
     count = x.shape[0]
     best = np.full(count, np.inf)
     for s in range(distances.shape[1] - 1):  # inside each stretch between two edges
         x0, x1 = distances[:, s : s + 1], distances[:, s + 1 : s + 2]
+        if not np.any(x1 > x0):
+            continue  # no width (a line): its edges' crossings below say it all
         h0, h1 = heights[:, s : s + 1], heights[:, s + 1 : s + 2]
         inside = valid & (x >= x0) & (x <= x1)
-        required = h0 + (h1 - h0) * (x - x0) / (x1 - x0)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a flight's stretch of no width: no sample inside
+            required = h0 + (h1 - h0) * (x - x0) / (x1 - x0)
         best = np.minimum(best, _least(z - required, inside, inside))
     for e in range(distances.shape[1]):  # at every crossing of every edge
-        rows, at = _edge_crossings(x, z, valid, distances[:, e])
+        rows, at = _edge_crossings(x, z, valid, distances[:, e], last)
         np.minimum.at(best, rows, at - heights[rows, e])
     return np.where(np.isfinite(best), best, -np.inf)
 
 
-def _edge_crossings(x, z, valid, edge: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _edge_crossings(x, z, valid, edge: np.ndarray, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every crossing of ``edge`` (one per flight): the flight's row and its height there (cubic interpolation)."""
     side = x - edge[:, None]
     rows, k = np.nonzero((side[:, :-1] * side[:, 1:] < 0.0) & valid[:, 1:])
     if rows.size == 0:
         return rows, np.zeros(0)
-    return rows, _at(z, rows, _crossing(x, rows, k, edge))
+    return rows, _at(z, rows, _crossing(x, rows, k, edge, last), last)
 
 
-def _window(y: np.ndarray, rows: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The four samples of each row of ``y`` around the position ``s`` (in samples), within its integrated ones, and their first index."""
-    finite = np.isfinite(y[rows])
-    last = y.shape[1] - 1 - np.argmax(finite[:, ::-1], axis=1)  # each flight's last integrated sample
-    base = np.maximum(0, np.minimum(np.floor(s).astype(int) - 1, last - 3))
+def _last_samples(x: np.ndarray) -> np.ndarray:
+    """Each flight's last integrated (finite) sample."""
+    return x.shape[1] - 1 - np.argmax(np.isfinite(x)[:, ::-1], axis=1)
+
+
+def _window(y: np.ndarray, rows: np.ndarray, s: np.ndarray, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four samples of each row of ``y`` around the position ``s`` (in samples), within its integrated ones
+    (up to ``last``, each flight's), and their first index."""
+    base = np.maximum(0, np.minimum(np.floor(s).astype(int) - 1, last[rows] - 3))
     return y[rows[:, None], base[:, None] + np.arange(4)[None, :]], base
 
 
-def _at(y: np.ndarray, rows: np.ndarray, s: np.ndarray) -> np.ndarray:
+def _at(y: np.ndarray, rows: np.ndarray, s: np.ndarray, last: np.ndarray) -> np.ndarray:
     """``y`` of the flights ``rows`` at the positions ``s`` (in samples, between them): the cubic through the four around."""
-    nodes, base = _window(y, rows, s)
+    nodes, base = _window(y, rows, s, last)
     return _cubic(nodes, s - base)[0]
 
 
-def _crossing(x: np.ndarray, rows: np.ndarray, k: np.ndarray, edge: np.ndarray) -> np.ndarray:
+def _crossing(x: np.ndarray, rows: np.ndarray, k: np.ndarray, edge: np.ndarray, last: np.ndarray) -> np.ndarray:
     """Where ``x`` of the flights ``rows`` crosses their ``edge`` between samples k and k + 1 (in samples): the
     linear crossing, then Newton on the cubic through the four samples around, kept within the step."""
     level = edge[rows]
     f_lo, f_hi = x[rows, k] - level, x[rows, k + 1] - level
-    nodes, base = _window(x, rows, k.astype(float))
+    nodes, base = _window(x, rows, k.astype(float), last)
     nodes = nodes - level[:, None]
     lo = (k - base).astype(float)
     s = lo - f_lo / (f_hi - f_lo)

@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -282,8 +283,9 @@ def _flown(verification) -> CollocationTrajectory | None:
     trajectory = verification.trajectory
     if trajectory is None:
         return None
-    return CollocationTrajectory(trajectory.t, trajectory.states, np.zeros((trajectory.t.size, 1)), np.ones(trajectory.t.size, bool),
-                                 trajectory.state_names, ("burner_fraction",))
+    # its states when first read (a study reads none: a batch verification's are resampled only then)
+    return CollocationTrajectory(trajectory.t, partial(getattr, trajectory, "states"), np.zeros((trajectory.t.size, 1)),
+                                 np.ones(trajectory.t.size, bool), trajectory.state_names, ("burner_fraction",))
 
 
 def _verifications(points: list[_Point], roots: list[_Root]) -> list[Verification | None]:
