@@ -112,7 +112,7 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
     count, n_states = x0.shape
     chunk = min(CHUNK_STEPS, grid.steps)
     controls = np.zeros((n_controls, chunk))
-    pieces = [x0[:, :, None]]
+    pieces: list[np.ndarray] = []  # the first with the release states, every launch's; the others NaN but for those flown
     current, active = x0.copy(), np.ones(count, bool)
     end, passed = np.full(count, grid.steps), np.zeros(count, bool)
     done = 0
@@ -120,19 +120,23 @@ def fly(grid: Grid, x0: np.ndarray, p: np.ndarray, ix: int, n_controls: int) -> 
         rows = np.nonzero(active)[0]
         packs = _packs_for(rows.size, grid.packs)
         mapped = _mapped(grid, chunk, packs)
-        piece = np.full((count, n_states, chunk), np.nan)
-        states = np.concatenate([integrate_packs(mapped, packs, current[part], controls, p[part], grid.step, PACK)
-                                 for part in np.array_split(rows, -(-rows.size // (packs * PACK)))])
-        piece[rows] = states[:, :, 1:]
-        pieces.append(piece)
+        parts = [integrate_packs(mapped, packs, current[part], controls, p[part], grid.step, PACK)
+                 for part in np.array_split(rows, -(-rows.size // (packs * PACK)))]
+        states = parts[0] if len(parts) == 1 else np.concatenate(parts)
+        if not pieces:  # every launch flies the first chunk: its samples as they come (no copy)
+            pieces.append(states)
+        else:
+            piece = np.full((count, n_states, chunk), np.nan)
+            piece[rows] = states[:, :, 1:]
+            pieces.append(piece)
         current[rows] = states[:, :, -1]
         done += chunk
         if grid.auto:
-            x = np.concatenate([piece[rows, ix, :] for piece in pieces], axis=1)
+            x = np.concatenate([piece[rows, ix, :] for piece in pieces], axis=1) if len(pieces) > 1 else states[:, ix, :]
             found, at = _passing_ends(x, grid.step, grid.end_distance, grid.tail)
             end[rows[found]], passed[rows[found]] = at[found], True
             active[rows[found]] = False
-    states = np.concatenate(pieces, axis=2)[:, :, : grid.steps + 1]
+    states = (pieces[0] if len(pieces) == 1 else np.concatenate(pieces, axis=2))[:, :, : grid.steps + 1]
     end = np.minimum(end, grid.steps)
     if not grid.auto:
         passed = ~np.isfinite(grid.end_distance) | (np.nanmax(states[:, ix, :], axis=1) > grid.end_distance)
