@@ -141,9 +141,20 @@ def _grid_identity(options, method: Method, zeros: tuple[int, ...]) -> str:
     """What determines :func:`sample_grid`'s Function (no ground contact) but its sizes: the serialised step, and the layout
     around it (this module's source and fixed_step's, hashed)."""
     plain, _, _ = contact_parts(build_model(options), integrator(method).tableau, method.value, zeros, 1)
+    return f"sample_grid {method.value} zeros {zeros} layout {_layout()}\n{plain.serialize()}"
+
+
+@functools.lru_cache(maxsize=1)
+def _layout() -> str:
+    """A hash of the code that lays the steps out into a grid (this module and fixed_step); the version where the
+    source is not installed (only the bytecode)."""
     here = Path(__file__).parent
-    layout = hashlib.sha256(b"".join((here / module).read_bytes() for module in ("packed.py", "fixed_step.py"))).hexdigest()
-    return f"sample_grid {method.value} zeros {zeros} layout {layout}\n{plain.serialize()}"
+    try:
+        return hashlib.sha256(b"".join((here / module).read_bytes() for module in ("packed.py", "fixed_step.py"))).hexdigest()
+    except OSError:
+        from .. import __version__
+
+        return f"launchopt {__version__}"
 
 
 def integrate_packs(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,
