@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 import casadi as ca
@@ -152,9 +153,7 @@ def _layout() -> str:
     try:
         return hashlib.sha256(b"".join((here / module).read_bytes() for module in ("packed.py", "fixed_step.py"))).hexdigest()
     except OSError:
-        from .. import __version__
-
-        return f"launchopt {__version__}"
+        return f"launchopt {sys.modules[__name__.split('.')[0]].__version__}"  # the package, imported before its modules
 
 
 def integrate_packs(grid: ca.Function, packs: int, x0: np.ndarray, controls: np.ndarray, p: np.ndarray, h: float,
