@@ -8,10 +8,10 @@ Public API::
     result = launchopt.optimize(scenario)              # the scenario's optimize: task, verified
 """
 
-import importlib
 import sys
 import types
 
+from ._lazy import lazy_exports
 from .errors import LaunchoptError, ParameterError, ScenarioError, SolverError
 
 #: Public names and the module each lives in, imported on first use (PEP 562): ``launchopt --help``
@@ -40,17 +40,7 @@ class _Package(types.ModuleType):
 sys.modules[__name__].__class__ = _Package
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'launchopt' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 __version__ = "0.1.0"

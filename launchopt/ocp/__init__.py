@@ -36,6 +36,8 @@ Example::
     fuel.fuel, fuel.schedule.describe(), fuel.pilot_plan.burns, fuel.pilot_plan.message
 """
 
+from .._lazy import lazy_exports
+
 #: Public names and the submodule each lives in, imported on first use (PEP 562): the shooting solver of a
 #: one-decision study imports a few light submodules (result, spec, tasks, verify, verify_many) and
 #: should not load the NLP machinery (nlp, launch, phases, collocation, driver, robust tasks) it never runs.
@@ -54,18 +56,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    # __import__, not importlib.import_module: the same import, and one that -X importtime reports
-    value = getattr(__import__(module[1:], globals(), None, [name], 1), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 __all__ = [

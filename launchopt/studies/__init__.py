@@ -13,6 +13,8 @@ Dask executors), :mod:`.results` (results.csv, study.json), :mod:`.runner`
 (``simulate_many``), :mod:`.figures`.
 """
 
+from .._lazy import lazy_exports
+
 #: Public names and the submodule each lives in, imported on first use (PEP 562): a study imports only
 #: what it runs (a one-decision study need not load ``simulate_many``'s batch machinery or the process pools).
 _LAZY = {
@@ -26,18 +28,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    # __import__, not importlib.import_module: the same import, and one that -X importtime reports
-    value = getattr(__import__(module[1:], globals(), None, [name], 1), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 __all__ = [

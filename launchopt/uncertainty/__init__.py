@@ -22,6 +22,8 @@ the distribution syntax (the study's Monte Carlo uses it too); the keys are
 checked against the schema the caller passes (:data:`launchopt.schema.SCHEMA`).
 """
 
+from .._lazy import lazy_exports
+
 #: Public names and the submodule each lives in, imported on first use (PEP 562): a grid study reads the
 #: distribution kinds (:mod:`.distributions`) and needs the reader and the uncertain values only for a block.
 _LAZY = {
@@ -32,18 +34,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    # __import__, not importlib.import_module: the same import, and one that -X importtime reports
-    value = getattr(__import__(module[1:], globals(), None, [name], 1), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 __all__ = ["DistributionKind", "Distribution", "UncertainValue", "Uncertainty", "parse_distribution", "parse_uncertainty",
