@@ -2,8 +2,16 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+# The property tests draw the same examples at every run (a seed derived from each test), so that a
+# run of the suite passes or fails the same way; HYPOTHESIS_PROFILE=explore draws new ones, and more
+# (how the knife edge of test_shooting's random scenarios was found).
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False, max_examples=60)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_U = ROOT / "problems" / "daidzic_case_u.yaml"

@@ -187,8 +187,27 @@ def test_shooting_agrees_with_the_nlp_path_on_random_scenarios(scenario):
         return  # an NLP without an answer to compare (its own failure, reported as such)
     assert shot.status.value == ("success" if nlp.status.value == "acceptable" else nlp.status.value), (nlp.message, shot.message)
     if nlp.success:
-        assert shot.objective == pytest.approx(nlp.objective, abs=AGREEMENT)
         assert shot.verification.clears and shot.extras["temperature_error_K"] <= shooting.TOLERANCE
+        if _reached_at_the_horizon_end(scenario, nlp):
+            # The knife edge of a fixed horizon: the answer is the least temperature whose flight reaches the last
+            # obstacle within the horizon (hotter flights reach it a little sooner). The NLP keeps its phase after
+            # the crossing at least MIN_PHASE_DURATION (1e-3 s) long, and where the crossing time hardly moves
+            # with the temperature that costs it up to ~0.05 K (found by this test: 369.613 K against 369.564 K,
+            # both verified). The shooting's answer is the lower, and verified.
+            assert shot.objective <= nlp.objective + AGREEMENT
+        else:
+            assert shot.objective == pytest.approx(nlp.objective, abs=AGREEMENT)
+
+
+def _reached_at_the_horizon_end(scenario, nlp) -> bool:
+    """The NLP's verified flight crosses the last obstacle's far edge within 0.01 s of a fixed horizon's end."""
+    from launchopt.integrate.span import crossing_time
+
+    horizon = scenario.optimize.horizon
+    if isinstance(horizon, str) or horizon is None or scenario.end_distance is None:
+        return False
+    crossed = crossing_time(nlp.verification.t, nlp.verification.x, scenario.end_distance)
+    return crossed is not None and float(scenario.optimize.horizon) - crossed < 0.01
 
 
 def _envelope_points(count: int) -> list:
@@ -249,17 +268,23 @@ def test_an_answer_not_shown_within_the_tolerance_is_acceptable_with_its_error_s
         assert f"{shot.extras['temperature_error_K']:.1e} K, above the 0.0001 K asked" in shot.message
 
 
-def test_a_point_whose_status_changes_when_solved_again_keeps_its_first_answer(monkeypatch):
-    # A fixed horizon that the hot flight's 150 m crossing just reaches at the 0.2-s step (38.1976 s, found by
-    # a review): at half the step it is not reached. The re-solve, asked for by a too-large error, must not
-    # lose the point (it has no ground-only answer to give): the first answer stays and its verification says
-    # what cvodes sees (the NLP path: not reached).
+def test_a_point_the_finer_step_finds_not_reached_is_not_reached_as_by_the_nlp_path():
+    # A fixed horizon that the hot flight's 150 m crossing just reaches at the 0.2-s step (38.1976 s, found by a
+    # review): the batch flights pass the line at the very end, the cvodes re-simulation does not ("not reached
+    # within the horizon"). A failed verification is solved again at half the step, which finds the point not
+    # reached: its answer is then the NLP path's (collocation, Ipopt), not_reached with the ground-only answer,
+    # the same words but the numbers for why, the ground-only temperature within 1e-3 K (its re-simulation's
+    # tightest point may read "touches" on one side and "clears by 0.00 m" on the other).
     data = read_yaml(PROBLEMS / "powerline_min_temperature.yaml")
     data["wind"].update({"profile": "power_law", "reference_height": "10 m", "exponent": 0.143, "min_height": "1 m"})
     data["optimize"]["horizon"] = "38.19757665079081 s"
-    (shot,) = shooting.solve([scenario_from_dict(data)])
-    assert shot.status.value == "verification_failed" and not shot.success
-    assert "powerline at 150 m: not reached within the horizon" in shot.message
+    scenario = scenario_from_dict(data)
+    (shot,) = shooting.solve([scenario])
+    nlp = launchopt.optimize(scenario)
+    assert shot.status.value == nlp.status.value == "not_reached"
+    assert shot.launch_temperature == pytest.approx(nlp.launch_temperature, abs=AGREEMENT)
+    assert words(shot.message.split("; without it")[0]) == words(nlp.message.split("; without it")[0])
+    assert "without it: minimum release temperature" in shot.message
 
 
 def test_a_fixed_horizon_and_an_open_envelope_agree(case_u):

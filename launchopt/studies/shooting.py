@@ -356,25 +356,48 @@ def _verified_margins(points: list[_Point], verifications: list[Verification]) -
     return margins
 
 
-def _verified(points: list[_Point], roots: list[_Root], jit: bool | None) -> tuple[list[_Root], list[Verification | None]]:
-    """The roots after the error check, and their verifications (see the module notes): a root whose error exceeds
-    :data:`TOLERANCE` is solved again at half the step, and verified again, at most :data:`_HALVINGS` times."""
+def _verified(points: list[_Point], roots: list[_Root], jit: bool | None
+              ) -> tuple[list[_Root], list[Verification | None], dict[int, OptimizationResult]]:
+    """The roots after the error check, their verifications, and the ground-only answers of points the check found not
+    reached (by position; see the module notes): a root whose error exceeds :data:`TOLERANCE` is solved again at half
+    the step, and verified again, at most :data:`_HALVINGS` times.
+
+    A re-solve that changes the point's status (the finer flights find it not reached, say) replaces the first
+    answer only where that answer's verification failed: a verified answer stays, its error stated.
+    """
     roots = list(roots)
     verifications = _verifications(points, roots)
+    unreached: list[int] = []
     for halvings in range(1, _HALVINGS + 1):
-        # not where the slope is not finite: the clearance jumps at the answer (a flight just short of an obstacle on
-        # the failing side), which no step measures
-        again = [k for k, root in enumerate(roots) if root.status == "root" and not root.error <= TOLERANCE and math.isfinite(root.slope)]
+        # an error too large where the slope is finite (where it is not, the clearance jumps at the answer: a flight
+        # just short of an obstacle on the failing side, which no step measures), or an answer the re-simulation fails
+        again = [k for k, root in enumerate(roots) if root.status == "root" and (
+                 (not root.error <= TOLERANCE and math.isfinite(root.slope)) or not (verifications[k] is not None and verifications[k].clears))]
         if not again:
             break
         redone = _solve_points([points[k] for k in again], jit, STEP * 0.5**halvings)
         for k, root, verification in zip(again, redone, _verifications([points[k] for k in again], redone)):
             root.seconds += roots[k].seconds
-            if root.status in _ANSWERS:  # a point whose status the finer step changes keeps its first answer, its error stated
+            if root.status in _ANSWERS or not (verifications[k] is not None and verifications[k].clears):
                 roots[k], verifications[k] = root, verification
+                if root.status == "not_reached":
+                    unreached.append(k)
             else:
                 roots[k].seconds = root.seconds
-    return roots, verifications
+    return roots, verifications, _grounds(points, roots, unreached, jit)
+
+
+def _grounds(points: list[_Point], roots: list[_Root], unreached: list[int], jit: bool | None) -> dict[int, OptimizationResult]:
+    """The verified ground-only answers of the points ``unreached`` (positions), as the NLP path gives a point not reached."""
+    if not unreached:
+        return {}
+    ground_points = [_ground_only_point(points[k]) for k in unreached]
+    ground_roots, ground_verifications, _ = _verified(ground_points, _solve_points(ground_points, jit), jit)
+    grounds = {}
+    for k, ground_point, ground_root, verification in zip(unreached, ground_points, ground_roots, ground_verifications):
+        grounds[k] = _result(ground_point, ground_root, verification=verification)
+        roots[k].seconds += ground_root.seconds
+    return grounds
 
 
 def _result(point: _Point, root: _Root, ground: OptimizationResult | None = None,
@@ -436,19 +459,12 @@ def solve(scenarios: list, jit: bool | None = None) -> list[OptimizationResult]:
 
 def _solved(points: list[_Point], jit: bool | None) -> list[OptimizationResult]:
     roots, grounds = _roots(points, jit)
-    roots, verifications = _verified(points, roots, jit)
+    roots, verifications, more = _verified(points, roots, jit)
+    grounds.update(more)
     return [_result(point, root, grounds.get(k), verifications[k]) for k, (point, root) in enumerate(zip(points, roots))]
 
 
 def _roots(points: list[_Point], jit: bool | None) -> tuple[list[_Root], dict[int, OptimizationResult]]:
     """The points' roots, and the verified ground-only answers of those not reached (by position)."""
     roots = _solve_points(points, jit)
-    unreached = [k for k, root in enumerate(roots) if root.status == "not_reached"]
-    grounds = {}
-    if unreached:
-        ground_points = [_ground_only_point(points[k]) for k in unreached]
-        ground_roots, ground_verifications = _verified(ground_points, _solve_points(ground_points, jit), jit)
-        for k, ground_point, ground_root, verification in zip(unreached, ground_points, ground_roots, ground_verifications):
-            grounds[k] = _result(ground_point, ground_root, verification=verification)
-            roots[k].seconds += ground_root.seconds
-    return roots, grounds
+    return roots, _grounds(points, roots, [k for k, root in enumerate(roots) if root.status == "not_reached"], jit)

@@ -63,9 +63,10 @@ def shooting_results(study, indices: list[int], sizes: list[int]) -> Iterator[li
         members = [index for index in indices[position : position + size] if index in solved]
         started = time.perf_counter()
         try:
-            checked, verifications = _verified([prepared[i] for i in members], [solved[i][1] for i in members], None)
+            checked, verifications, unreached = _verified([prepared[i] for i in members], [solved[i][1] for i in members], None)
             verified = dict(zip(members, verifications))
             solved.update({index: (solved[index][0], root) for index, root in zip(members, checked)})
+            grounds.update({solved[members[j]][0]: ground for j, ground in unreached.items()})  # found not reached by the check
         except Exception as exc:  # noqa: BLE001 - as below: these points' rows fail, the study goes on
             verified = {}
             for index in members:
