@@ -114,7 +114,7 @@ def test_a_grid_compiled_with_its_map_equals_the_map_of_the_interpreted_grid(cas
     monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
     model = build_model(model_options(case_u))
     packs, pack, steps = 3, packed.PACK, 50
-    fast = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, (), pack)
+    fast = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, (), pack)
     slow = packed.sample_grid(model.options, Method.RK4, steps, False, (), pack).map(packs)
     rng = np.random.default_rng(5)
     x0 = model.scenario_initial_state(case_u)[:, None] + rng.normal(0.0, 1.0, (model.n_states, packs * pack)) * [[5.0], [2.0], [3.0], [1.0], [4.0], [0.0]]
@@ -127,12 +127,12 @@ def test_a_grid_compiled_with_its_map_equals_the_map_of_the_interpreted_grid(cas
         raise AssertionError("the grid was built although its library is on disk")
 
     monkeypatch.setattr(packed, "sample_grid", not_built)
-    again = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, (), pack)
+    again = packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, (), pack)
     np.testing.assert_array_equal(evaluate(again, *args)[0], evaluate(fast, *args)[0])
     monkeypatch.undo()
     monkeypatch.setenv("LAUNCHOPT_CACHE", str(tmp_path))
     zeros = tuple(int(j) for j in np.nonzero(model.parameters(case_u) == 0.0)[0])
-    packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, 1, zeros, pack)
+    packed.compiled_mapped_grid.__wrapped__(model.options, Method.RK4, steps, packs, zeros, pack)
     assert len(list(tmp_path.glob("*.so"))) == 2
 
 

@@ -110,31 +110,25 @@ def mapped_grid(options, method: Method, n_steps: int, packs: int, jit: bool, th
 
 
 @functools.lru_cache(maxsize=32)
-def compiled_mapped_grid(options, method: Method, n_steps: int, packs: int, threads: int, zeros: tuple[int, ...] = (),
-                         pack: int = 1) -> ca.Function:
-    """:func:`mapped_grid` compiled with its map: ``packs`` packs, in ``threads`` threads (``packs`` a multiple of ``threads``).
+def compiled_mapped_grid(options, method: Method, n_steps: int, packs: int, zeros: tuple[int, ...] = (), pack: int = 1) -> ca.Function:
+    """:func:`mapped_grid` of ``packs`` packs compiled with its map, in one thread.
 
-    Each thread's map of ``packs / threads`` packs is one compiled library
-    (:func:`~launchopt.compiled.compiled_as`, named by the serialisation of the
-    step and this layout, so nothing is built or serialised when it is on
-    disk), then mapped over the threads. Building a map of a compiled grid
-    costs CasADi ~0.23 ms a pack (64 packs: ~15 ms) and serialising the grid for
-    its cache key ~6 ms, in every process: a study of a few hundred points paid
-    ~50 ms for them. The price is a compilation per map size, once per machine
-    (~0.3 s for 200 RK4 steps), so it suits short grids: the shooting's chunks.
+    One compiled library (:func:`~launchopt.compiled.compiled_as`, named by the
+    serialisation of the step and this layout, so nothing is built or serialised
+    when it is on disk). Building a map of a compiled grid costs CasADi ~0.23 ms
+    a pack (64 packs: ~15 ms; over two threads ~37 ms) and serialising the grid
+    for its cache key ~6 ms, in every process: a study of a few hundred points
+    paid ~50 ms for them. The price is a compilation per map size, once per
+    machine (~0.3 s for 200 RK4 steps), so it suits short grids: the shooting's chunks.
     """
-    if packs % threads:
-        raise ValueError(f"compiled_mapped_grid: {packs} packs do not split into {threads} threads")
-    per = packs // threads
-    name = f"samples_{method.value}_grid_{n_steps}_x{pack}_map{per}"
+    name = f"samples_{method.value}_grid_{n_steps}_x{pack}_map{packs}"
 
     def build() -> ca.Function:
-        mapped = sample_grid(options, method, n_steps, False, zeros, pack).map(per)
+        mapped = sample_grid(options, method, n_steps, False, zeros, pack).map(packs)
         inputs = mapped.mx_in()
         return ca.Function(name, inputs, mapped.call(inputs), mapped.name_in(), mapped.name_out())
 
-    inner = compiled_as(name, f"{_grid_identity(options, method, zeros)} steps {n_steps} pack {pack} map {per}", build, enable=True)
-    return inner.map(threads, "thread", threads) if threads > 1 else inner
+    return compiled_as(name, f"{_grid_identity(options, method, zeros)} steps {n_steps} pack {pack} map {packs}", build, enable=True)
 
 
 @functools.lru_cache(maxsize=8)

@@ -249,7 +249,11 @@ def _until(t: np.ndarray, z: np.ndarray, vz: np.ndarray, end_time: float | None)
 
 def flight_end_time(t: np.ndarray, x: np.ndarray, scenario: Scenario) -> float | None:
     """The end of a flight of ``simulation.duration: auto`` between its samples (the crossing of the last obstacle's
-    far edge plus the tail); None for a fixed horizon, or a flight that has not passed it."""
+    far edge plus the tail); None for a fixed horizon, or a flight that has not passed it.
+
+    The crossing linear between the judged samples (:func:`~launchopt.integrate.span.crossing_time`: past a ground
+    contact they are not evenly spaced; ~1e-5 s at 0.01 s). The batch flights' evenly spaced samples take the
+    cubic one, :func:`launchopt.studies.flights.end_times`."""
     settings = scenario.simulation
     if not settings.auto or scenario.end_distance is None:
         return None

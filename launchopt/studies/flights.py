@@ -174,7 +174,7 @@ def _mapped(grid: Grid, chunk: int, packs: int):
     """
     if not grid.jit:
         return mapped_grid(grid.options, Method.RK4, chunk, packs, False, min(grid.threads, packs), grid.zeros, PACK)
-    return compiled_mapped_grid(grid.options, Method.RK4, chunk, packs, 1, grid.zeros, PACK)
+    return compiled_mapped_grid(grid.options, Method.RK4, chunk, packs, grid.zeros, PACK)
 
 
 def _packs_for(launches: int, most: int) -> int:

@@ -24,12 +24,15 @@ the tail; or the fixed horizon). Every point of a study is solved at once:
    (:func:`launchopt.ocp.verify_many.verify_launches`: stacked cvodes runs,
    each launch at verify_launch's tolerance; a failure verified again alone);
 4. **error check**: g of the re-simulated flight (the same
-   :func:`~launchopt.studies.flights.clearance_margins`, on its 0.01-s samples)
-   against g of the batch flight at the answer, over the bracket's slope, is
-   the answer's error from the batch step in kelvin. It must be within
-   :data:`TOLERANCE`; else the point is solved again at half the step and
-   verified again (at most :data:`_HALVINGS` times). A verification without a
-   flight to measure (a failed re-simulation) counts as an error too large.
+   :func:`~launchopt.studies.flights.clearance_margins`, on its samples every
+   :data:`_CHECK_SPACING`, to its end exactly) against g of the batch flight at
+   the answer, over the bracket's slope, is the answer's error from the batch
+   step in kelvin. Where g jumps at the answer (its slope not finite) the
+   bracket's failing end is re-simulated too, and failing there as well the
+   error is the bracket's width. An error above :data:`TOLERANCE`, or an answer
+   the re-simulation fails, is solved again at half the step and verified again
+   (at most :data:`_HALVINGS` times); an answer verified but not shown within
+   :data:`TOLERANCE` is ``acceptable``, its error in the message.
 
 The results are :class:`~launchopt.ocp.OptimizationResult` summaries with the
 NLP path's statuses and messages, and ``solver: shooting``; a study's rows
@@ -75,7 +78,7 @@ _MAX_ITERATIONS = 60
 _HALVINGS = 2  #: at most this many step halvings for a point whose error check fails
 #: Without LAUNCHOPT_JIT, the grid is compiled from this many launches on (as simulate_many's AUTO_JIT_POINTS).
 _JIT_LAUNCHES = 1000
-_TRIALS_PER_POINT = 12  #: about the launches a point takes (its ends, the bracket and the check)
+_TRIALS_PER_POINT = 9  #: about the launches a point takes (its two ends and ~7 trials of the bracket)
 #: Spacing of the re-simulated samples the error check measures g on (cvodes' reports in a batch verification). [s]
 _CHECK_SPACING = 0.05
 _ANSWERS = ("root", "ambient")  #: the roots whose answer is verified (a failing end has its own diagnosis)
@@ -372,19 +375,23 @@ def _verified(points: list[_Point], roots: list[_Root], jit: bool | None
         # an error too large where the slope is finite (where it is not, the clearance jumps at the answer: a flight
         # just short of an obstacle on the failing side, which no step measures), or an answer the re-simulation fails
         again = [k for k, root in enumerate(roots) if root.status == "root" and (
-                 (not root.error <= TOLERANCE and math.isfinite(root.slope)) or not (verifications[k] is not None and verifications[k].clears))]
+                 (not root.error <= TOLERANCE and math.isfinite(root.slope)) or not _cleared(verifications[k]))]
         if not again:
             break
         redone = _solve_points([points[k] for k in again], jit, STEP * 0.5**halvings)
         for k, root, verification in zip(again, redone, _verifications([points[k] for k in again], redone)):
             root.seconds += roots[k].seconds
-            if root.status in _ANSWERS or not (verifications[k] is not None and verifications[k].clears):
+            if root.status in _ANSWERS or not _cleared(verifications[k]):
                 roots[k], verifications[k] = root, verification
                 if root.status == "not_reached":
                     unreached.append(k)
             else:
                 roots[k].seconds = root.seconds
     return roots, verifications, _grounds(points, roots, unreached, jit)
+
+
+def _cleared(verification: Verification | None) -> bool:
+    return verification is not None and verification.clears
 
 
 def _grounds(points: list[_Point], roots: list[_Root], unreached: list[int], jit: bool | None) -> dict[int, OptimizationResult]:
